@@ -1,0 +1,21 @@
+# Evaluation of one joint path (ffsr_core.evaluate_path).
+# Eva: mean hybrid-map value along the path, samples equally spaced in joint arc
+# length (this project's reading of the source paper's equation 43), in [0, 1].
+float64 eva
+# Joint-space length, rad.
+float64 joint_length
+# End-effector Cartesian path length, m.
+float64 cartesian_length
+# Smallest joint-space distance from the path to an obstructed cell, rad.
+float64 min_clearance
+# Base disturbance from integrating momentum conservation along the path:
+# peak |theta0 - theta0_start|, rad
+float64 peak_attitude_change
+# theta0_end - theta0_start, rad
+float64 final_attitude_change
+# integral of |d theta0| along the motion, rad
+float64 total_attitude_variation
+# peak |r0 - r0_start| of the base CoM, m
+float64 peak_base_displacement
+# The paper's weighted comprehensive score of normalised length and Eva (lower is better).
+float64 comprehensive_score
