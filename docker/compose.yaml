@@ -1,0 +1,62 @@
+# The ffsr ROS graph in containers, one node per service, plus a bag recorder.
+#
+#   docker compose -f docker/compose.yaml up --build      (from the repository root)
+#   docker compose -f docker/compose.yaml down            (the recorder closes its bag on SIGINT)
+#
+# Bags land in docker/bags/ (mounted at /bags). Host networking and host IPC: the
+# containers and the host share one DDS domain, and Fast DDS shared memory works
+# between them (with network_mode host alone it drops messages).
+name: ffsr
+
+x-ffsr-node: &ffsr-node
+  image: ffsr:jazzy
+  build:
+    context: ..
+    dockerfile: docker/Dockerfile
+  network_mode: host
+  ipc: host
+  init: true
+  stop_signal: SIGINT
+  stop_grace_period: 15s
+  environment:
+    ROS_DOMAIN_ID: ${ROS_DOMAIN_ID:-42}
+    RMW_IMPLEMENTATION: rmw_fastrtps_cpp
+    ROS_AUTOMATIC_DISCOVERY_RANGE: ${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}
+    # tini (init: true) passes SIGINT to the whole process group, as Ctrl-C
+    # would, so that `ros2 run` and the node it started both get it.
+    TINI_KILL_PROCESS_GROUP: "1"
+    PYTHONUNBUFFERED: "1"
+    MPLBACKEND: Agg
+
+services:
+  obstacle_input:
+    <<: *ffsr-node
+    command: ["ros2", "run", "ffsr_nodes", "obstacle_input", "--ros-args", "--params-file",
+              "/ws/install/ffsr_nodes/share/ffsr_nodes/config/ffsr_params.yaml"]
+
+  map_server:
+    <<: *ffsr-node
+    command: ["ros2", "run", "ffsr_nodes", "map_server", "--ros-args", "--params-file",
+              "/ws/install/ffsr_nodes/share/ffsr_nodes/config/ffsr_params.yaml"]
+    depends_on: [obstacle_input]
+
+  planner:
+    <<: *ffsr-node
+    command: ["ros2", "run", "ffsr_nodes", "planner", "--ros-args", "--params-file",
+              "/ws/install/ffsr_nodes/share/ffsr_nodes/config/ffsr_params.yaml"]
+    depends_on: [map_server]
+
+  simulator:
+    <<: *ffsr-node
+    command: ["ros2", "run", "ffsr_nodes", "simulator", "--ros-args", "--params-file",
+              "/ws/install/ffsr_nodes/share/ffsr_nodes/config/ffsr_params.yaml"]
+    depends_on: [planner]
+
+  recorder:
+    <<: *ffsr-node
+    volumes:
+      - ./bags:/bags
+    # Every topic and every service (the planner enables service introspection);
+    # a new timestamped bag per start ("$$" is compose's escape of "$").
+    command: ["bash", "-c",
+              "exec ros2 bag record -s mcap --all-topics --all-services -o /bags/ffsr_$$(date +%Y%m%d_%H%M%S)"]

@@ -1,0 +1,1 @@
+"""ffsr_nodes: rclpy nodes of the ffsr suite, thin adapters over ffsr_core."""

@@ -1,0 +1,36 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'ffsr_nodes'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+        # Globs, so that an empty folder is fine.
+        ('share/' + package_name + '/launch', sorted(glob('launch/*.launch.py'))),
+        ('share/' + package_name + '/config', sorted(glob('config/*.yaml'))),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='ffsr developers',
+    maintainer_email='ffsr-dev@example.com',
+    description='rclpy nodes of the ffsr free-floating space robot planning suite.',
+    license='Apache-2.0',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'obstacle_input = ffsr_nodes.obstacle_input:main',
+            'map_server = ffsr_nodes.map_server:main',
+            'planner = ffsr_nodes.planner:main',
+            'simulator = ffsr_nodes.simulator:main',
+            'bag_recorder = ffsr_nodes.bag_recorder:main',
+            'analyze_bag = ffsr_nodes.analyze_bag:main',
+            'run_demo = ffsr_nodes.run_demo:main',
+        ],
+    },
+)
