@@ -10,6 +10,7 @@ axes. The payload is a point mass at the end effector, riding on the last link.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -33,6 +34,27 @@ def rotate(theta: np.ndarray, v: np.ndarray) -> np.ndarray:
     """R(theta) v for angles (...) and vectors (..., 2) (broadcast)."""
     c, s = np.cos(theta), np.sin(theta)
     return np.stack((c * v[..., 0] - s * v[..., 1], s * v[..., 0] + c * v[..., 1]), axis=-1)
+
+
+def _suffix_sum(w: np.ndarray) -> np.ndarray:
+    """s_j = sum_{i >= j} w_i over the last axis (what joint j carries downstream)."""
+    return np.cumsum(w[..., ::-1], axis=-1)[..., ::-1]
+
+
+class _MomentumTerms(NamedTuple):
+    """Per-configuration sums relative to the base CoM r0 (inertial axes), see
+    RobotModel._momentum_terms. Shapes: (..., n) for px..ang, (...) for the rest."""
+
+    px: np.ndarray       # joint positions p_j - r0, m
+    py: np.ndarray
+    pex: np.ndarray      # end effector p_e - r0, m
+    pey: np.ndarray
+    dx: np.ndarray       # sum over bodies moved by joint j of m_b (r_b - p_j), kg m
+    dy: np.ndarray
+    ang: np.ndarray      # H_bm's angular row, kg m^2
+    cx: np.ndarray       # c = r_g - r0, m
+    cy: np.ndarray
+    h_w: np.ndarray      # H_w = I0 + sum (I_b + m_b |r_b - r0|^2), kg m^2
 
 
 @dataclass(frozen=True)
@@ -85,7 +107,9 @@ class Kinematics:
         return self.joint_positions[..., -1, :]
 
 
-@dataclass(frozen=True)
+# eq=False: field-wise equality is ill-defined for the array fields (and would make
+# the model unhashable); identity equality keeps models usable as cache keys.
+@dataclass(frozen=True, eq=False)
 class RobotModel:
     """A planar free-floating robot with ``n`` revolute joints.
 
@@ -115,6 +139,11 @@ class RobotModel:
         object.__setattr__(self, "_m", np.array([k.mass for k in self.links]))
         object.__setattr__(self, "_I", np.array([k.inertia for k in self.links]))
         object.__setattr__(self, "_b0", np.asarray(self.base.joint_offset, dtype=float))
+        # Distance from a link's CoM to its tip, and what each joint carries downstream
+        # (links j..n and the payload).
+        object.__setattr__(self, "_tail", self._l - self._a)
+        object.__setattr__(self, "_down_mass", _suffix_sum(self._m) + self.payload_mass)
+        object.__setattr__(self, "_down_inertia", _suffix_sum(self._I))
 
     # ------------------------------------------------------------------ basics
     @property
@@ -196,20 +225,40 @@ class RobotModel:
         return np.asarray(com, dtype=float) - self.com_offset(q, theta0)
 
     # ---------------------------------------------------------------- momentum
-    def _bodies(self, q, theta0):
-        """Moving bodies relative to r0: positions (..., B, 2), masses (B,),
-        inertias (B,), and the mask (B, n) of joints each body moves with.
+    def _momentum_terms(self, q, theta0) -> _MomentumTerms:
+        """Per-joint sums behind H_b, H_bm and J_bm, relative to the base CoM r0.
 
-        Bodies are the n links plus the payload (a point mass on link n).
+        Every body that joint j moves is downstream of it (links j..n and the payload),
+        so each column of H_bm is a suffix sum over bodies: O(n) per configuration and
+        no (bodies x joints) temporaries. x and y components are kept as separate
+        (..., n) arrays, which is what makes the 2-joint grid evaluation fast.
         """
-        phi, joints, coms = self._relative_positions(q, theta0)
-        n = self.n_joints
-        pos = np.concatenate((coms, joints[..., -1:, :]), axis=-2)
-        masses = np.append(self._m, self.payload_mass)
-        inertias = np.append(self._I, 0.0)
-        moves = np.tril(np.ones((n + 1, n), dtype=bool))
-        moves[n] = True
-        return joints, pos, masses, inertias, moves
+        q = np.asarray(q, dtype=float)
+        theta0 = np.asarray(theta0, dtype=float)
+        phi = np.cumsum(q, axis=-1) + theta0[..., None]
+        cos, sin = np.cos(phi), np.sin(phi)
+        c0, s0 = np.cos(theta0), np.sin(theta0)
+        b0x, b0y = self._b0
+        # Tips of the links (joints 2..n+1); joint j is its link's tip minus the link.
+        tip_x = (c0 * b0x - s0 * b0y)[..., None] + np.cumsum(self._l * cos, axis=-1)
+        tip_y = (s0 * b0x + c0 * b0y)[..., None] + np.cumsum(self._l * sin, axis=-1)
+        px, py = tip_x - self._l * cos, tip_y - self._l * sin
+        rx, ry = tip_x - self._tail * cos, tip_y - self._tail * sin
+        pex, pey = tip_x[..., -1], tip_y[..., -1]
+        m_l = self.payload_mass
+        # Downstream first moment s_j = sum m_b r_b and second moment sum m_b |r_b|^2.
+        sx = _suffix_sum(self._m * rx) + (m_l * pex)[..., None]
+        sy = _suffix_sum(self._m * ry) + (m_l * pey)[..., None]
+        second = (_suffix_sum(self._m * (rx * rx + ry * ry))
+                  + (m_l * (pex * pex + pey * pey))[..., None])
+        # d_j = sum m_b (r_b - p_j): the bodies' first moment about joint j.
+        dx, dy = sx - self._down_mass * px, sy - self._down_mass * py
+        # Angular row of H_bm: sum I_b + m_b (r_b - r0) . (r_b - p_j).
+        ang = self._down_inertia + second - (sx * px + sy * py)
+        M = self.total_mass
+        cx, cy = sx[..., 0] / M, sy[..., 0] / M
+        h_w = self.base.inertia + self._down_inertia[0] + second[..., 0]
+        return _MomentumTerms(px, py, pex, pey, dx, dy, ang, cx, cy, h_w)
 
     def momentum_matrices(self, q, theta0=0.0):
         """H_b (..., 3, 3) and H_bm (..., 3, n) with [P; L] = H_b [v0; w0] + H_bm qdot.
@@ -217,59 +266,74 @@ class RobotModel:
         P is the linear momentum (kg m/s) and L the angular momentum about the base CoM
         (kg m^2/s), inertial frame.
         """
-        joints, pos, m, inertia, moves = self._bodies(q, theta0)
+        t = self._momentum_terms(q, theta0)
         M = self.total_mass
-        c = np.einsum("b,...bk->...k", m, pos) / M
-        h_w = self.base.inertia + np.sum(inertia + m * np.sum(pos**2, axis=-1), axis=-1)
-        shape = c.shape[:-1]
-        h_b = np.zeros(shape + (3, 3))
+        h_b = np.zeros(t.h_w.shape + (3, 3))
         h_b[..., 0, 0] = h_b[..., 1, 1] = M
-        h_b[..., 0, 2] = h_b[..., 2, 0] = -M * c[..., 1]
-        h_b[..., 1, 2] = h_b[..., 2, 1] = M * c[..., 0]
-        h_b[..., 2, 2] = h_w
-        # d[..., b, j, :] = r_b - p_j for the bodies that joint j moves.
-        d = pos[..., :, None, :] - joints[..., None, :-1, :]
-        weight = m[:, None] * moves
-        lin = np.einsum("bj,...bjk->...jk", weight, perp(d))
-        ang = np.einsum("bj,...bj->...j", weight, np.einsum("...bk,...bjk->...bj", pos, d))
-        ang = ang + (inertia[:, None] * moves).sum(axis=0)
-        h_bm = np.concatenate((np.swapaxes(lin, -1, -2), ang[..., None, :]), axis=-2)
+        h_b[..., 0, 2] = h_b[..., 2, 0] = -M * t.cy
+        h_b[..., 1, 2] = h_b[..., 2, 1] = M * t.cx
+        h_b[..., 2, 2] = t.h_w
+        # Linear rows: sum m_b perp(r_b - p_j) = perp(d_j).
+        h_bm = np.stack((-t.dy, t.dx, t.ang), axis=-2)
         return h_b, h_bm
+
+    def _coupling_rows(self, t: _MomentumTerms):
+        """Rows (J_bv_x, J_bv_y, J_bw) of J_bm, each (..., n), from the momentum terms.
+
+        Closed form of -H_b^-1 H_bm through the Schur complement of H_b's mass block:
+        H_w - M |c|^2 is the system's inertia about its CoM (always positive), and zero
+        linear momentum gives v0 = -perp(c) w0 - perp(d) qdot / M.
+        """
+        M = self.total_mass
+        inertia_about_com = t.h_w - M * (t.cx * t.cx + t.cy * t.cy)
+        j_bw = (t.cx[..., None] * t.dx + t.cy[..., None] * t.dy - t.ang) \
+            / inertia_about_com[..., None]
+        j_bvx = t.cy[..., None] * j_bw + t.dy / M
+        j_bvy = -t.cx[..., None] * j_bw - t.dx / M
+        return j_bvx, j_bvy, j_bw
+
+    def coupling_rows(self, q, theta0=0.0):
+        """The rows of J_bm as three arrays (J_bv_x, J_bv_y, J_bw), each (..., n).
+
+        Same values as :meth:`coupling_matrix` without stacking them, for large batches
+        (coupling maps). Units: m/rad for J_bv (inertial frame), rad/rad for J_bw.
+        """
+        return self._coupling_rows(self._momentum_terms(q, theta0))
 
     def coupling_matrix(self, q, theta0=0.0) -> np.ndarray:
         """J_bm (..., 3, n): joint rates (rad/s) to base (x0dot, y0dot, theta0dot).
 
         Base CoM velocity in the inertial frame (m/s) and attitude rate (rad/s) under
         zero linear and angular momentum: [v0; w0] = J_bm qdot = -H_b^-1 H_bm qdot.
-        Solved in closed form through the Schur complement of H_b's mass block
-        (H_w - M |c|^2 is the system's inertia about its CoM, always positive).
         """
-        h_b, h_bm = self.momentum_matrices(q, theta0)
-        M = self.total_mass
-        c = np.stack((h_b[..., 2, 1], -h_b[..., 2, 0]), axis=-1) / M
-        lin, ang = h_bm[..., :2, :], h_bm[..., 2, :]
-        inertia_about_com = h_b[..., 2, 2] - M * np.sum(c**2, axis=-1)
-        j_bw = (c[..., 0, None] * lin[..., 1, :] - c[..., 1, None] * lin[..., 0, :] - ang) \
-            / inertia_about_com[..., None]
-        j_bv = -perp(c)[..., :, None] * j_bw[..., None, :] - lin / M
-        return np.concatenate((j_bv, j_bw[..., None, :]), axis=-2)
+        return np.stack(self.coupling_rows(q, theta0), axis=-2)
+
+    def attitude_jacobian(self, q) -> np.ndarray:
+        """J_bw (..., n): joint rates to base attitude rate, rad/rad, zero momentum.
+
+        The rotational row of J_bm; it depends on q only (the angular momentum balance
+        is invariant under a rotation of the whole system), so no theta0 argument.
+        """
+        return self.coupling_rows(q)[2]
 
     def manipulator_jacobian(self, q, theta0=0.0) -> np.ndarray:
         """J_m (..., 3, n): end-effector (xdot, ydot, omega) from joint rates with the
         base held still."""
-        _, joints, _ = self._relative_positions(q, theta0)
-        lin = perp(joints[..., -1:, :] - joints[..., :-1, :])
-        ones = np.ones(lin.shape[:-1] + (1,))
-        return np.swapaxes(np.concatenate((lin, ones), axis=-1), -1, -2)
+        t = self._momentum_terms(q, theta0)
+        return self._manipulator_rows(t)
+
+    @staticmethod
+    def _manipulator_rows(t: _MomentumTerms) -> np.ndarray:
+        # Column j = [perp(p_e - p_j); 1].
+        ex, ey = t.pex[..., None] - t.px, t.pey[..., None] - t.py
+        return np.stack((-ey, ex, np.ones_like(ex)), axis=-2)
 
     def generalized_jacobian(self, q, theta0=0.0) -> np.ndarray:
         """J* (..., 3, n): end-effector (xdot, ydot, omega) from joint rates of the
         free-floating robot, J* = J_m + J_b J_bm (inertial frame, m/s and rad/s)."""
-        _, joints, _ = self._relative_positions(q, theta0)
-        pe = joints[..., -1, :]
-        j_bm = self.coupling_matrix(q, theta0)
-        j_m = self.manipulator_jacobian(q, theta0)
-        # J_b [v0; w0] = [v0 + w0 perp(pe - r0); w0]
-        base_term = j_bm.copy()
-        base_term[..., :2, :] += perp(pe)[..., :, None] * j_bm[..., 2:3, :]
-        return j_m + base_term
+        t = self._momentum_terms(q, theta0)
+        j_bvx, j_bvy, j_bw = self._coupling_rows(t)
+        # J_b [v0; w0] = [v0 + w0 perp(p_e - r0); w0]
+        base_term = np.stack((j_bvx - t.pey[..., None] * j_bw,
+                              j_bvy + t.pex[..., None] * j_bw, j_bw), axis=-2)
+        return self._manipulator_rows(t) + base_term

@@ -1,0 +1,4 @@
+"""Base motion of the free-floating robot from momentum conservation."""
+
+from ffsr_core.dynamics.base_motion import (BaseMotion, attitude_change_along_path,
+                                            integrate_base_motion, segment_attitude_changes)
