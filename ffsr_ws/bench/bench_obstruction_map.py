@@ -1,0 +1,117 @@
+"""Obstruction-map and hybrid-map time on a scenario's grid (default: the paper grid of
+the default scenario), single thread.
+
+In the same process: the straightforward vectorised numpy baseline of the 9-sample
+map (every sample configuration of every cell, every body edge against every polygon
+edge plus containment: ffsr_core.cspace.collision.robot_collides, the library's
+reference check) and the shipped ffsr_core.obstruction_map; checks that both give the
+same cells and prints both times and their ratio, then the full hybrid map
+(build_maps: coupling + obstruction + clearance + overlay) per stage. No assertions on
+time; exits 1 only if the two maps differ.
+
+    python ffsr_ws/bench/bench_obstruction_map.py [--scenario default] [--repeats 5]
+"""
+
+import os
+
+# One core: the figure must not depend on how many BLAS threads the machine offers.
+for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ[_variable] = "1"
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import statistics  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+try:
+    import ffsr_core  # noqa: F401
+except ImportError:  # run from a source checkout without the workspace installed
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src" / "ffsr_core"))
+
+from ffsr_core.cspace.collision import base_poses, robot_collides  # noqa: E402
+from ffsr_core.cspace.hybrid_map import build_maps  # noqa: E402
+from ffsr_core.cspace.obstruction_map import obstruction_map, sample_offsets  # noqa: E402
+from ffsr_core.scenario import load_scenario  # noqa: E402
+
+
+def baseline_map(model, polygons, grid, options, reference_q) -> np.ndarray:
+    """The yardstick: robot_collides at every sample of every cell, OR over a cell."""
+    q = grid.cell_centres()[..., None, :] + sample_offsets(grid, options.samples_per_cell)
+    poses = base_poses(model, q, options.base_mode, options.base_pose, reference_q)
+    return robot_collides(model, q, poses, polygons, options.link_geometry).any(axis=-1)
+
+
+def median_time(run, repeats: int):
+    times, result = [], None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        result = run()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), result
+
+
+def cpu_name() -> str:
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenario", default="default", help="shipped name or YAML path")
+    parser.add_argument("--repeats", type=int, default=5, help="repeats of the fast runs (median)")
+    args = parser.parse_args()
+
+    scenario = load_scenario(args.scenario)
+    options = scenario.maps
+    if options.samples_per_cell == "conservative":
+        options = scenario.with_maps(samples_per_cell=9).maps  # the baseline samples
+    reference_q = scenario.reference_configuration()
+    model, polygons, grid = scenario.robot, scenario.obstacles, scenario.grid
+    samples = grid.size * len(sample_offsets(grid, options.samples_per_cell))
+    print(f"machine: {cpu_name()}, Python {platform.python_version()}, "
+          f"numpy {np.__version__}, 1 thread")
+    print(f"scenario {scenario.name}: grid {grid.shape[0]} x {grid.shape[1]} = {grid.size} cells, "
+          f"{options.samples_per_cell} samples per cell = {samples} configurations, "
+          f"{len(polygons)} obstacles, base {options.base_mode}, links {options.link_geometry}")
+
+    def shipped():
+        return obstruction_map(model, polygons, grid, options.samples_per_cell, options.base_mode,
+                               options.base_pose, reference_q, options.link_geometry)
+
+    fast_time, fast = median_time(shipped, args.repeats)
+    base_time, base = median_time(
+        lambda: baseline_map(model, polygons, grid, options, reference_q), 1)
+    same = np.array_equal(fast, base)
+    print(f"baseline (robot_collides on every sample): {base_time:8.3f} s")
+    print(f"shipped obstruction_map:                   {fast_time:8.3f} s  "
+          f"(median of {args.repeats})")
+    print(f"speed-up: {base_time / fast_time:.1f}x; obstructed cells {int(fast.sum())} shipped, "
+          f"{int(base.sum())} baseline; identical: {same}")
+    cons_time, _ = median_time(lambda: obstruction_map(
+        model, polygons, grid, "conservative", options.base_mode, options.base_pose, reference_q,
+        options.link_geometry), args.repeats)
+    print(f"conservative obstruction_map:              {cons_time:8.3f} s")
+
+    maps_time, maps = median_time(lambda: build_maps(scenario, reference_q=reference_q),
+                                  args.repeats)
+    stages = ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in maps.timings.items() if k != "total")
+    print(f"hybrid map (build_maps): {maps_time:.3f} s  "
+          f"(median of {args.repeats}; last run: {stages})")
+    if not same:
+        print(f"MISMATCH: {int(np.sum(fast != base))} cells differ", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

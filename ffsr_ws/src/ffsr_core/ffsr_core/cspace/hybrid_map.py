@@ -1,0 +1,268 @@
+"""Coupling layer, clearance and the hybrid map: the grids the planners search.
+
+Layers (all of grid.shape, joint 1 first axis):
+
+- ``coupling_raw``: the coupling factor (coupling.coupling_map: ``factor``, ``scalar``,
+  ceiling ``coupling_clip``, optional percentile ceiling and log10 scaling) at the cell
+  centres, in the factor's units.
+- ``coupling``: coupling_raw normalised to [0, 1] by its minimum and maximum over ALL
+  cells (finite values; +inf maps to 1), recorded as CouplingNormalisation. Over all
+  cells rather than the free ones so that the layer does not change when obstacles do
+  (the map server replaces obstacles without recomputing it) and the same configuration
+  keeps the same value across scenes.
+- ``obstructed``: obstruction_map (True = obstructed).
+- ``clearance``: Euclidean distance in joint space (rad, each axis scaled by its cell
+  size) from a cell's centre to the nearest obstructed cell's centre; 0 on obstructed
+  cells, inf when none is obstructed. Periodic axes wrap (the nearest obstacle may lie
+  across the seam); the ends of a non-periodic axis are not obstacles.
+- ``hybrid``: on free cells
+      (coupling_weight * coupling + clearance_weight * max(0, 1 - clearance / clearance_range))
+      / (coupling_weight + clearance_weight),
+  in [0, 1] (low is good: cold zones far from obstacles); obstructed cells are np.inf
+  (forbidden: any cost that adds them is infinite, and ``np.isfinite`` is the free mask).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.ndimage import distance_transform_edt
+
+from ffsr_core.coupling import (DEFAULT_CLIP, DEFAULT_FACTOR, DEFAULT_SCALAR, FACTORS, SCALARS,
+                                coupling_map)
+from ffsr_core.cspace.collision import BASE_MODES, LINK_GEOMETRIES
+from ffsr_core.cspace.grid import JointGrid
+from ffsr_core.cspace.obstruction_map import obstruction_map
+from ffsr_core.cspace.polygons import Polygon, validate_polygons
+from ffsr_core.robot.model import RobotModel
+
+
+def _finite_number(value, name: str, minimum: float | None = None,
+                   positive: bool = False) -> float:
+    """float(value), finite, >= minimum (if given), > 0 if positive; ValueError naming it."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    if not np.isfinite(number) or (minimum is not None and number < minimum) \
+            or (positive and number <= 0):
+        bound = " > 0" if positive else (f" >= {minimum}" if minimum is not None else "")
+        raise ValueError(f"{name} must be a finite number{bound}, got {value!r}")
+    return number
+
+
+@dataclass(frozen=True)
+class MapOptions:
+    """How the maps are built (each field is also a key of a scenario's ``maps:``
+    section, except base_mode/base_pose, which come from ``base:``).
+
+    factor, scalar: the coupling factor and scalar (ffsr_core.coupling.FACTORS,
+    SCALARS); coupling_clip: ceiling on raw values (None: none); coupling_clip_percentile:
+    also cap at this percentile of the map; coupling_log: log10 of the values.
+    samples_per_cell: 1, 4, 9 or 'conservative' (obstruction_map); link_geometry:
+    'rectangle' or 'segment'; base_mode: 'fixed' or 'free_floating'; base_pose:
+    (x0, y0, theta0) m, rad, at reference_q (the start configuration, None: resolved by
+    build_maps); coupling_weight, clearance_weight >= 0 (not both 0); clearance_range:
+    rad, the clearance at which the clearance term reaches 0.
+    Raises ValueError naming the field.
+    """
+
+    factor: str = DEFAULT_FACTOR
+    scalar: str = DEFAULT_SCALAR
+    coupling_clip: float | None = DEFAULT_CLIP
+    coupling_clip_percentile: float | None = None
+    coupling_log: bool = False
+    samples_per_cell: int | str = 9
+    link_geometry: str = "rectangle"
+    base_mode: str = "free_floating"
+    base_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    reference_q: tuple[float, ...] | None = None
+    coupling_weight: float = 1.0
+    clearance_weight: float = 0.0
+    clearance_range: float = 0.5
+
+    def __post_init__(self):
+        for name, valid in (("factor", FACTORS), ("scalar", SCALARS),
+                            ("link_geometry", LINK_GEOMETRIES), ("base_mode", BASE_MODES)):
+            if getattr(self, name) not in valid:
+                raise ValueError(f"{name} must be one of {', '.join(valid)}, "
+                                 f"got {getattr(self, name)!r}")
+        spc = self.samples_per_cell
+        whole = isinstance(spc, (int, np.integer)) and not isinstance(spc, bool)
+        if spc != "conservative" and not (whole and spc >= 1):
+            raise ValueError(f"samples_per_cell must be 1, 4, 9 or 'conservative', got {spc!r}")
+        if self.coupling_clip is not None:
+            object.__setattr__(self, "coupling_clip",
+                               _finite_number(self.coupling_clip, "coupling_clip", positive=True))
+        if self.coupling_clip_percentile is not None:
+            pct = _finite_number(self.coupling_clip_percentile, "coupling_clip_percentile", 0.0)
+            if pct > 100:
+                raise ValueError(f"coupling_clip_percentile must be in [0, 100], got {pct}")
+            object.__setattr__(self, "coupling_clip_percentile", pct)
+        if not isinstance(self.coupling_log, (bool, np.bool_)):
+            raise ValueError(f"coupling_log must be true or false, got {self.coupling_log!r}")
+        pose = np.asarray(self.base_pose, dtype=float)
+        if pose.shape != (3,) or not np.all(np.isfinite(pose)):
+            raise ValueError("base_pose must be 3 finite numbers (x0, y0, theta0), "
+                             f"got {self.base_pose!r}")
+        object.__setattr__(self, "base_pose", tuple(pose.tolist()))
+        if self.reference_q is not None:
+            ref = np.asarray(self.reference_q, dtype=float).reshape(-1)
+            if not np.all(np.isfinite(ref)):
+                raise ValueError(f"reference_q must be finite joint angles, "
+                                 f"got {self.reference_q!r}")
+            object.__setattr__(self, "reference_q", tuple(ref.tolist()))
+        for name in ("coupling_weight", "clearance_weight"):
+            object.__setattr__(self, name, _finite_number(getattr(self, name), name, 0.0))
+        if self.coupling_weight + self.clearance_weight <= 0:
+            raise ValueError("coupling_weight and clearance_weight must not both be 0")
+        object.__setattr__(self, "clearance_range",
+                           _finite_number(self.clearance_range, "clearance_range", positive=True))
+
+
+@dataclass(frozen=True)
+class CouplingNormalisation:
+    """coupling = (raw - min) / (max - min), clipped to [0, 1]; min and max over every
+    cell's finite raw value (factor units, or log10 of them); a constant map gives 0."""
+
+    min: float
+    max: float
+    factor: str
+    scalar: str
+
+    def apply(self, raw) -> np.ndarray:
+        """Normalised values of raw coupling values (any shape); +inf -> 1, -inf -> 0."""
+        raw = np.asarray(raw, dtype=float)
+        span = self.max - self.min
+        if span <= 0:
+            return np.where(raw == np.inf, 1.0, 0.0)
+        with np.errstate(invalid="ignore"):
+            return np.clip((raw - self.min) / span, 0.0, 1.0)
+
+
+def normalise_coupling(raw, factor: str, scalar: str):
+    """(coupling in [0, 1], CouplingNormalisation) of a raw coupling layer.
+    Raises ValueError for NaN values or a layer without a finite value."""
+    raw = np.asarray(raw, dtype=float)
+    if np.isnan(raw).any():
+        raise ValueError("the coupling layer has NaN values")
+    finite = raw[np.isfinite(raw)]
+    if finite.size == 0:
+        raise ValueError("the coupling layer has no finite value to normalise by")
+    norm = CouplingNormalisation(float(finite.min()), float(finite.max()), factor, scalar)
+    return norm.apply(raw), norm
+
+
+def clearance_map(obstructed: np.ndarray, grid: JointGrid) -> np.ndarray:
+    """Distance (rad) from each cell centre to the nearest obstructed cell's centre,
+    shape grid.shape; periodic axes wrap (see the module doc)."""
+    obstructed = np.asarray(obstructed, dtype=bool)
+    if not obstructed.any():
+        return np.full(grid.shape, np.inf)
+    # Wrap-pad periodic axes by half a turn (plus a cell): the nearest image of any
+    # obstructed cell across the seam then lies inside the padded array.
+    pad = [(c // 2 + 1,) * 2 if p else (0, 0) for c, p in zip(grid.shape, grid.periodic)]
+    padded = np.pad(~obstructed, pad, mode="wrap")
+    distance = distance_transform_edt(padded, sampling=grid.resolution)
+    return distance[tuple(slice(lo, lo + c) for (lo, _), c in zip(pad, grid.shape))]
+
+
+def hybrid_layer(coupling: np.ndarray, obstructed: np.ndarray, clearance: np.ndarray,
+                 options: MapOptions) -> np.ndarray:
+    """The weighted overlay in [0, 1] on free cells, np.inf on obstructed ones."""
+    closeness = np.maximum(0.0, 1.0 - clearance / options.clearance_range)
+    total = options.coupling_weight + options.clearance_weight
+    value = (options.coupling_weight * coupling + options.clearance_weight * closeness) / total
+    return np.where(obstructed, np.inf, value)
+
+
+@dataclass(frozen=True, eq=False)  # identity: it holds arrays
+class CSpaceMaps:
+    """Every layer of one scene's configuration space (module doc for their meaning).
+
+    grid: the JointGrid; coupling (normalised, [0, 1]), coupling_raw (factor units),
+    obstructed (bool, True = obstructed), clearance (rad), hybrid ([0, 1], inf on
+    obstructed cells): arrays of grid.shape. normalisation: CouplingNormalisation;
+    options: the MapOptions used (reference_q filled in); polygons: the obstacles;
+    timings: seconds per stage ('coupling', 'obstruction', 'clearance', 'hybrid',
+    'total'; 'coupling' is 0 when a precomputed layer was reused).
+    """
+
+    grid: JointGrid
+    coupling: np.ndarray
+    coupling_raw: np.ndarray
+    normalisation: CouplingNormalisation
+    obstructed: np.ndarray
+    clearance: np.ndarray
+    hybrid: np.ndarray
+    options: MapOptions
+    polygons: tuple[Polygon, ...] = ()
+    timings: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def free(self) -> np.ndarray:
+        """~obstructed."""
+        return ~self.obstructed
+
+
+def build_maps(source, polygons=None, grid: JointGrid | None = None,
+               options: MapOptions | None = None, *, reference_q=None,
+               coupling_raw: np.ndarray | None = None) -> CSpaceMaps:
+    """All layers for a scenario (``source`` a Scenario) or for a RobotModel.
+
+    Scenario: polygons, grid and options default to the scenario's; the reference
+    configuration (where the base pose holds, free-floating mode) is ``reference_q``,
+    else options.reference_q, else scenario.reference_configuration() (its start).
+    RobotModel: polygons default to none, grid to JointGrid.for_robot(model), options to
+    MapOptions(); reference_q, else options.reference_q (else the zero configuration).
+    coupling_raw: a raw coupling layer of this grid, factor and scalar to reuse (e.g.
+    when only the obstacles changed: ``build_maps(..., coupling_raw=maps.coupling_raw)``).
+    """
+    start = time.perf_counter()
+    if isinstance(source, RobotModel):
+        model = source
+        polygons = () if polygons is None else polygons
+        grid = JointGrid.for_robot(model) if grid is None else grid
+        options = MapOptions() if options is None else options
+    else:
+        model = source.robot
+        polygons = source.obstacles if polygons is None else polygons
+        grid = source.grid if grid is None else grid
+        options = source.maps if options is None else options
+        needs_reference = options.base_mode == "free_floating" and options.reference_q is None
+        if reference_q is None and needs_reference:
+            reference_q = source.reference_configuration()
+    if reference_q is not None:
+        options = replace(options, reference_q=tuple(np.asarray(reference_q, float).tolist()))
+    polygons = validate_polygons(polygons)
+    timings = {}
+
+    tic = time.perf_counter()
+    if coupling_raw is None:
+        coupling_raw = coupling_map(model, grid.axes, options.factor, options.scalar,
+                                    theta0=options.base_pose[2], clip=options.coupling_clip,
+                                    clip_percentile=options.coupling_clip_percentile,
+                                    log=options.coupling_log)
+    elif np.shape(coupling_raw) != grid.shape:
+        raise ValueError(f"coupling_raw has shape {np.shape(coupling_raw)}, the grid {grid.shape}")
+    coupling, norm = normalise_coupling(coupling_raw, options.factor, options.scalar)
+    timings["coupling"] = time.perf_counter() - tic
+
+    tic = time.perf_counter()
+    obstructed = obstruction_map(model, polygons, grid, options.samples_per_cell,
+                                 options.base_mode, options.base_pose, options.reference_q,
+                                 options.link_geometry)
+    timings["obstruction"] = time.perf_counter() - tic
+
+    tic = time.perf_counter()
+    clearance = clearance_map(obstructed, grid)
+    timings["clearance"] = time.perf_counter() - tic
+
+    tic = time.perf_counter()
+    hybrid = hybrid_layer(coupling, obstructed, clearance, options)
+    timings["hybrid"] = time.perf_counter() - tic
+    timings["total"] = time.perf_counter() - start
+    return CSpaceMaps(grid, coupling, np.asarray(coupling_raw, dtype=float), norm, obstructed,
+                      clearance, hybrid, options, polygons, timings)

@@ -1,0 +1,209 @@
+"""Obstruction map: which joint-grid cells put the robot in contact with an obstacle.
+
+A cell is obstructed when the robot (collision.py's bodies: base box, link boxes or
+segments) touches an obstacle polygon at any of the cell's sample configurations, or,
+with ``samples_per_cell='conservative'``, at any configuration inside the cell.
+
+Sample configurations: per axis ``s`` samples at offsets ``((k + 0.5) / s - 0.5) * res``
+(k = 0..s-1) from the cell centre, and their Cartesian product: ``samples_per_cell`` is
+s^n with s in {1, 2, 3}; for two joints 1 (the centre), 4 (2 x 2 at +-res/4) or 9 (3 x 3
+at 0 and +-res/3, the paper's choice: a lattice of spacing res/3 over the whole grid).
+
+Conservative bound: over the whole configuration space, any point of body b moves at
+most L[b, j] metres per rad of joint j (``displacement_bounds``). Inside a cell no
+configuration is further than res_j / 2 from the centre in joint j, so no point of body
+b is further than delta_b = sum_j L[b, j] res_j / 2 from where it is at the centre (the
+integral of the Jacobian along the straight line). A cell is free in conservative mode
+only when each body, grown by delta_b on every side, clears every obstacle at the
+cell centre; the grown box contains the body's Minkowski sum with a disc of radius
+delta_b, so no configuration of a free cell collides.
+
+How it is fast (the 9-sample map on the paper grid is ~1.8 M configurations): the
+conservative test runs coarse to fine (BLOCK_SIZES): blocks of 32 x 32 cells first, with
+the bodies at the block centre grown by the block's displacement bound, then only the
+children of blocks that touch, down to single cells. What remains is a band of cells
+around the C-obstacles; there the centre sample (for 1 and 9 samples) settles most
+cells, and the other samples are evaluated only for cells still free and only against
+the body-piece pairs that came close. Contact of a box with a convex obstacle piece is
+an exact separating-axis test (closed: touching counts), the same sets as
+collision.robot_collides decides edge by edge; tests and the benchmark check that both
+give identical cells.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ffsr_core.cspace.collision import base_poses, body_half_extents, check_base_mode, robot_boxes
+from ffsr_core.cspace.polygons import validate_polygons
+from ffsr_core.robot.model import perp
+
+# Cells per axis of the coarse-to-fine blocks of the conservative pass; each size
+# divides the one before and the last is 1 (single cells).
+BLOCK_SIZES = (32, 8, 2, 1)
+
+
+def samples_per_axis(samples_per_cell, n_joints: int) -> int:
+    """Samples per axis s for ``samples_per_cell`` = s^n (s in {1, 2, 3}); 0 stands for
+    'conservative'. Raises ValueError for anything else."""
+    if samples_per_cell == "conservative":
+        return 0
+    for s in (1, 2, 3):
+        if not isinstance(samples_per_cell, bool) and samples_per_cell == s ** n_joints:
+            return s
+    allowed = sorted({s ** n_joints for s in (1, 2, 3)})
+    raise ValueError(f"samples_per_cell must be one of {allowed} or 'conservative' for "
+                     f"{n_joints} joints, got {samples_per_cell!r}")
+
+
+def sample_offsets(grid, samples_per_cell) -> np.ndarray:
+    """Offsets (S, n) in rad of a cell's sample configurations from its centre."""
+    s = samples_per_axis(samples_per_cell, grid.n_joints)
+    if s == 0:
+        raise ValueError("the conservative policy has no sample configurations")
+    per_axis = ((np.arange(s) + 0.5) / s - 0.5)[:, None] * grid.resolution  # (s, n)
+    mesh = np.meshgrid(*per_axis.T, indexing="ij")
+    return np.stack(mesh, axis=-1).reshape(-1, grid.n_joints)
+
+
+def displacement_bounds(model, base_mode: str = "free_floating",
+                        link_geometry: str = "rectangle") -> np.ndarray:
+    """L (n + 1, n): an upper bound on |d x / d q_j| (m/rad) for any point x of body b
+    (row 0 the base, row i link i) anywhere in configuration space.
+
+    Arm: x on link i moves with joints j <= i about joint j, |d x / d q_j| = |x - p_j| <=
+    l_j + ... + l_{i-1} + hypot(l_i, w_i / 2). Free floating: the base also moves, by
+    -d c / d q_j where c = r_g - r0 and |d c / d q_j| <= sum over the bodies carried by
+    joint j of m_b |r_b - p_j| / M (links' CoMs and the payload). The attitude is held
+    at theta0 in the maps, so it contributes nothing.
+    """
+    check_base_mode(base_mode)
+    half = body_half_extents(model, link_geometry)
+    lengths = np.array([k.length for k in model.links])
+    n = model.n_joints
+    bounds = np.zeros((n + 1, n))
+    for i in range(n):
+        for j in range(i + 1):
+            bounds[i + 1, j] = lengths[j:i].sum() + np.hypot(lengths[i], half[i + 1, 1])
+    if base_mode == "free_floating":
+        masses = np.array([k.mass for k in model.links])
+        coms = np.array([k.com for k in model.links])
+        com_rate = np.array([
+            sum(masses[k] * (lengths[j:k].sum() + coms[k]) for k in range(j, n))
+            + model.payload_mass * lengths[j:].sum() for j in range(n)]) / model.total_mass
+        bounds += com_rate
+    return bounds
+
+
+def _box_hits_convex(centre: np.ndarray, axis: np.ndarray, half: np.ndarray,
+                     piece: np.ndarray) -> np.ndarray:
+    """Separating-axis test: True where the closed box (centre (m, 2), unit axis (m, 2),
+    half extents (2,)) meets the closed convex CCW polygon piece (k, 2).
+
+    Candidate axes: the box's two axes and the piece's edge normals (complete for two
+    convex polygons; for a zero-width box the axis across it is the segment's normal).
+    """
+    across = perp(axis)
+    rel = piece[None, :, :] - centre[:, None, :]  # (m, k, 2)
+    along_p = np.einsum("mkc,mc->mk", rel, axis)
+    across_p = np.einsum("mkc,mc->mk", rel, across)
+    separated = ((along_p.min(axis=1) > half[0]) | (along_p.max(axis=1) < -half[0])
+                 | (across_p.min(axis=1) > half[1]) | (across_p.max(axis=1) < -half[1]))
+    edges = np.roll(piece, -1, axis=0) - piece
+    normals = np.stack((edges[:, 1], -edges[:, 0]), axis=1)  # outward for CCW
+    offsets = np.sum(normals * piece, axis=1)  # the piece lies in normal . x <= offset
+    nearest = (centre @ normals.T - half[0] * np.abs(axis @ normals.T)
+               - half[1] * np.abs(across @ normals.T))
+    return ~(separated | np.any(nearest > offsets, axis=1))
+
+
+def _grown_contacts(boxes_at, grid, bounds: np.ndarray, pieces):
+    """Cells whose body b, grown by the cell's displacement bound, meets piece p.
+
+    Coarse to fine over BLOCK_SIZES: a block of size^n cells is tested with its bodies
+    at the block centre grown by bounds @ (size * res / 2), which covers every
+    configuration in the block; only children of blocks that fail are tested next.
+    Returns (coords (c, n) cell indices, the boxes at their centres, {(b, p): positions
+    into coords of the cells that fail for that pair}).
+    """
+    shape = np.asarray(grid.shape)
+    n = grid.n_joints
+    coords = np.indices(-(-shape // BLOCK_SIZES[0])).reshape(n, -1).T
+    everything = np.arange(len(coords))
+    pairs = {(b, p): everything for b in range(len(bounds)) for p in range(len(pieces))}
+    for level, size in enumerate(BLOCK_SIZES):
+        if level:  # split the blocks some pair failed on into their children
+            parents = np.unique(np.concatenate(list(pairs.values())))
+            ratio = BLOCK_SIZES[level - 1] // size
+            per = ratio**n
+            kids = (coords[parents, None, :] * ratio
+                    + np.indices((ratio,) * n).reshape(n, -1).T).reshape(-1, n)
+            inside = np.all(kids * size < shape, axis=1)  # blocks may overhang the grid's end
+            renumber = np.cumsum(inside) - 1
+            pairs = {pair: renumber[flat[inside[flat]]] for pair, pos in pairs.items()
+                     for flat in [(np.searchsorted(parents, pos)[:, None] * per
+                                   + np.arange(per)).ravel()]}
+            coords = kids[inside]
+        boxes = boxes_at(grid.lower + (coords + 0.5) * size * grid.resolution)
+        grow = bounds @ (0.5 * size * grid.resolution)
+        pairs = {(b, p): pos[_box_hits_convex(boxes.centre[pos, b], boxes.axis[pos, b],
+                                              boxes.half[b] + grow[b], pieces[p])]
+                 for (b, p), pos in pairs.items()}
+        pairs = {pair: pos for pair, pos in pairs.items() if len(pos)}
+        if not pairs:
+            break
+    return coords, boxes, pairs
+
+
+def obstruction_map(model, polygons, grid, samples_per_cell=9, base_mode: str = "free_floating",
+                    base_pose=(0.0, 0.0, 0.0), reference_q=None,
+                    link_geometry: str = "rectangle") -> np.ndarray:
+    """Boolean map of grid.shape (joint 1 first axis), True where obstructed.
+
+    model: RobotModel; polygons: obstacles (validated, see polygons.validate_polygons),
+    inertial frame, m; grid: JointGrid with model.n_joints axes.
+    samples_per_cell: 1, 4, 9 (s^n for n joints) or 'conservative' (module doc).
+    base_mode: 'fixed' (the base stays at base_pose) or 'free_floating' (base_pose
+    (x0, y0, theta0) holds at reference_q, the scenario's start configuration, default
+    the zero configuration; it fixes the system CoM and the base CoM follows the arm,
+    the attitude stays at theta0; see collision.base_poses).
+    link_geometry: 'rectangle' (links of their width) or 'segment'.
+    """
+    if grid.n_joints != model.n_joints:
+        raise ValueError(f"grid has {grid.n_joints} joints, the robot {model.n_joints}")
+    s = samples_per_axis(samples_per_cell, grid.n_joints)
+    pieces = [piece for poly in validate_polygons(polygons) for piece in poly.pieces]
+    obstructed = np.zeros(grid.shape, dtype=bool)
+    if not pieces:
+        return obstructed
+
+    def boxes_at(q):
+        return robot_boxes(model, q, base_poses(model, q, base_mode, base_pose, reference_q),
+                           link_geometry)
+
+    bounds = displacement_bounds(model, base_mode, link_geometry)
+    coords, centre_boxes, pairs = _grown_contacts(boxes_at, grid, bounds, pieces)
+    cell_hit = np.zeros(len(coords), dtype=bool)
+    if s == 0:
+        for pos in pairs.values():
+            cell_hit[pos] = True
+    else:
+        # One sample offset at a time, only for the cells still free and the pairs that
+        # came close: a cell is settled by its first colliding sample. The centre (a
+        # sample for odd s) goes first, its boxes are already known.
+        offsets = sample_offsets(grid, samples_per_cell)
+        for offset in offsets[np.argsort(np.any(offsets != 0, axis=1), kind="stable")]:
+            pairs = {pair: pos[~cell_hit[pos]] for pair, pos in pairs.items()}
+            pairs = {pair: pos for pair, pos in pairs.items() if len(pos)}
+            if not pairs:
+                break
+            boxes, band = centre_boxes, None
+            if offset.any():
+                band = np.unique(np.concatenate(list(pairs.values())))
+                boxes = boxes_at(grid.lower + (coords[band] + 0.5) * grid.resolution + offset)
+            for (b, p), pos in pairs.items():
+                rows = pos if band is None else np.searchsorted(band, pos)
+                cell_hit[pos] |= _box_hits_convex(boxes.centre[rows, b], boxes.axis[rows, b],
+                                                  boxes.half[b], pieces[p])
+    obstructed[tuple(coords[cell_hit].T)] = True
+    return obstructed

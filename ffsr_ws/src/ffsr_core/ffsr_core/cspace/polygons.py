@@ -1,0 +1,217 @@
+"""Obstacle polygons in the inertial frame and the planar predicates on them.
+
+A valid obstacle is a simple polygon: at least 3 finite vertices, no two consecutive
+vertices equal (do not repeat the first vertex at the end), non-zero area, and no two
+edges meeting except consecutive ones at their shared vertex. Either orientation is
+accepted; vertices are stored counter-clockwise. Coordinates in m.
+
+Polygons are closed sets: touching an edge or a vertex counts as contact.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from collections.abc import Mapping
+
+import numpy as np
+
+from ffsr_core.robot.model import cross2
+
+# A polygon whose |area| is below this fraction of its bounding box's squared diagonal
+# counts as zero-area (its vertices are collinear up to rounding).
+ZERO_AREA_FRACTION = 1e-12
+
+
+class PolygonError(ValueError):
+    """An invalid obstacle polygon.
+
+    index: its position in the list given (None for a lone polygon), id: its id if any,
+    reason: what is wrong with it.
+    """
+
+    def __init__(self, reason: str, index: int | None = None, id: str | None = None):
+        self.reason, self.index, self.id = reason, index, id
+        where = "polygon" if index is None else f"obstacle {index}"
+        if id is not None:
+            where += f" (id {id!r})"
+        super().__init__(f"{where}: {reason}")
+
+
+def segments_intersect(a, b, c, d) -> np.ndarray:
+    """True where closed segments [a, b] and [c, d] share a point; all (..., 2),
+    broadcast. Touching, collinear overlap and zero-length segments are handled."""
+    a, b, c, d = (np.asarray(p, dtype=float) for p in (a, b, c, d))
+    # Signs, not products: products of tiny orientations could underflow to 0.
+    s1, s2 = np.sign(cross2(b - a, c - a)), np.sign(cross2(b - a, d - a))
+    s3, s4 = np.sign(cross2(d - c, a - c)), np.sign(cross2(d - c, b - c))
+    collinear = (s1 == 0) & (s2 == 0) & (s3 == 0) & (s4 == 0)
+    # Collinear segments meet exactly when their bounding boxes overlap.
+    boxes_overlap = np.all(np.maximum(np.minimum(a, b), np.minimum(c, d))
+                           <= np.minimum(np.maximum(a, b), np.maximum(c, d)), axis=-1)
+    return (s1 * s2 <= 0) & (s3 * s4 <= 0) & (~collinear | boxes_overlap)
+
+
+def points_in_polygon(points, vertices) -> np.ndarray:
+    """Crossing-number test: True where points (..., 2) lie inside the polygon with
+    vertices (..., k, 2) (broadcast). Points on the boundary may go either way; pair it
+    with an edge test when the boundary matters."""
+    points = np.asarray(points, dtype=float)[..., None, :]
+    vi = np.asarray(vertices, dtype=float)
+    vj = np.roll(vi, 1, axis=-2)
+    dy = vj[..., 1] - vi[..., 1]
+    straddles = (vi[..., 1] > points[..., 1]) != (vj[..., 1] > points[..., 1])
+    # px < x of the edge at py, multiplied through by dy (flips for dy < 0).
+    lhs = (points[..., 0] - vi[..., 0]) * dy
+    rhs = (vj[..., 0] - vi[..., 0]) * (points[..., 1] - vi[..., 1])
+    crossings = straddles & ((lhs < rhs) == (dy > 0))
+    return np.count_nonzero(crossings, axis=-1) % 2 == 1
+
+
+def signed_area(vertices: np.ndarray) -> float:
+    """Shoelace area, positive for counter-clockwise vertices (k, 2), m^2."""
+    return 0.5 * float(np.sum(cross2(vertices, np.roll(vertices, -1, axis=0))))
+
+
+def _simplicity_problem(v: np.ndarray) -> str | None:
+    """Why the closed chain v (k, 2) is not a simple polygon, or None. O(k^2)."""
+    k = len(v)
+    nxt = np.roll(v, -1, axis=0)
+    same = np.all(v == nxt, axis=1)
+    if same.any():
+        i = int(np.argmax(same))
+        return (f"vertices {i} and {(i + 1) % k} coincide (consecutive duplicates; do not "
+                "repeat the first vertex at the end)")
+    extent = np.ptp(v, axis=0)
+    tiny = ZERO_AREA_FRACTION * float(extent @ extent)
+    spread = np.linalg.svd(v - v.mean(axis=0), compute_uv=False)
+    if spread[0] * spread[1] <= tiny:  # all on one line (the area of their spread)
+        return "zero area (its vertices are collinear)"
+    # Consecutive edges fold back onto each other: collinear and opposite.
+    e, e_next = nxt - v, np.roll(nxt - v, -1, axis=0)
+    fold = (cross2(e, e_next) == 0) & (np.sum(e * e_next, axis=1) < 0)
+    if fold.any():
+        i = int(np.argmax(fold))
+        return f"edges {i} and {(i + 1) % k} fold back onto each other (self-overlapping)"
+    i, j = np.triu_indices(k, 2)
+    non_adjacent = (j - i) % k != k - 1  # edge k-1 and edge 0 share vertex 0
+    i, j = i[non_adjacent], j[non_adjacent]
+    cross = segments_intersect(v[i], nxt[i], v[j], nxt[j])
+    if cross.any():
+        m = int(np.argmax(cross))
+        return f"edges {i[m]} and {j[m]} intersect (the polygon is not simple)"
+    if abs(signed_area(v)) <= tiny:
+        return "zero area"
+    return None
+
+
+def _in_triangle(p: np.ndarray, a, b, c) -> np.ndarray:
+    """Closed point-in-triangle test for a counter-clockwise triangle, p (m, 2)."""
+    return ((cross2(b - a, p - a) >= 0) & (cross2(c - b, p - b) >= 0)
+            & (cross2(a - c, p - c) >= 0))
+
+
+def convex_pieces(v: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Convex counter-clockwise pieces (m, 2) whose union is the simple CCW polygon v:
+    v itself (collinear vertices dropped) when convex, else ear-clipped triangles."""
+    turn = cross2(v - np.roll(v, 1, axis=0), np.roll(v, -1, axis=0) - v)
+    if np.all(turn >= 0):
+        return (v[turn > 0],)
+    idx = list(range(len(v)))
+    triangles = []
+    while len(idx) > 3:
+        for pos in range(len(idx)):
+            a, b, c = (v[idx[(pos + s) % len(idx)]] for s in (-1, 0, 1))
+            t = cross2(b - a, c - b)
+            if t == 0:  # straight (or degenerate) vertex: drop it, the outline is unchanged
+                del idx[pos]
+                break
+            others = [idx[(pos + s) % len(idx)] for s in range(2, len(idx) - 1)]
+            if t > 0 and not _in_triangle(v[others], a, b, c).any():
+                triangles.append(np.array([a, b, c]))
+                del idx[pos]
+                break
+        else:  # unreachable for a simple polygon (two-ears theorem)
+            raise PolygonError("could not be triangulated (nearly self-touching?)")
+    a, b, c = v[idx]
+    if cross2(b - a, c - b) > 0:
+        triangles.append(np.array([a, b, c]))
+    return tuple(triangles)
+
+
+@dataclass(frozen=True, eq=False)
+class Polygon:
+    """A validated simple obstacle polygon, inertial frame, m.
+
+    vertices: (k, 2) as given, reordered counter-clockwise if they were clockwise
+    (read-only); id: an optional name; pieces: convex CCW pieces covering it (the
+    polygon itself if convex, else triangles), for the obstruction map.
+    Constructing one validates it (PolygonError with the reason).
+    """
+
+    vertices: np.ndarray
+    id: str | None = None
+    pieces: tuple[np.ndarray, ...] = field(init=False, repr=False)
+
+    def __post_init__(self):
+        try:
+            v = np.array(self.vertices, dtype=float)
+        except (TypeError, ValueError):
+            raise PolygonError(f"vertices must be a list of [x, y] numbers, got {self.vertices!r}")
+        if v.ndim != 2 or v.shape[1] != 2:
+            raise PolygonError(f"vertices must be a list of [x, y] pairs, got shape {v.shape}")
+        if len(v) < 3:
+            raise PolygonError(f"needs at least 3 vertices, got {len(v)}")
+        bad = ~np.all(np.isfinite(v), axis=1)
+        if bad.any():
+            raise PolygonError(f"vertex {int(np.argmax(bad))} is not finite: {v[bad][0].tolist()}")
+        problem = _simplicity_problem(v)
+        if problem:
+            raise PolygonError(problem)
+        if signed_area(v) < 0:
+            v = v[::-1].copy()
+        v.flags.writeable = False
+        object.__setattr__(self, "vertices", v)
+        object.__setattr__(self, "pieces", convex_pieces(v))
+
+    @property
+    def area(self) -> float:
+        """Area, m^2 (positive)."""
+        return signed_area(self.vertices)
+
+    @property
+    def edges(self) -> np.ndarray:
+        """Edges (k, 2, 2): (start, end) of each, counter-clockwise."""
+        return np.stack((self.vertices, np.roll(self.vertices, -1, axis=0)), axis=1)
+
+
+def validate_polygons(items) -> tuple[Polygon, ...]:
+    """Validated obstacles from a list of Polygon, (k, 2) array-likes, or mappings
+    ``{id: ..., polygon: [[x, y], ...]}``.
+
+    Raises PolygonError naming the obstacle's index, its id and the reason (including
+    an id used twice).
+    """
+    result, seen = [], {}
+    for index, item in enumerate(items):
+        poly_id = None
+        if isinstance(item, Mapping):
+            poly_id = None if item.get("id") is None else str(item["id"])
+            if "polygon" not in item:
+                raise PolygonError("has no 'polygon' (a list of [x, y] vertices)", index, poly_id)
+            vertices = item["polygon"]
+        elif isinstance(item, Polygon):
+            poly_id, vertices = item.id, item.vertices
+        else:
+            vertices = item
+        if poly_id is not None:
+            if poly_id in seen:
+                raise PolygonError(f"id repeats obstacle {seen[poly_id]}'s", index, poly_id)
+            seen[poly_id] = index
+        if isinstance(item, Polygon):
+            result.append(item)
+            continue
+        try:
+            result.append(Polygon(vertices, poly_id))
+        except PolygonError as exc:
+            raise PolygonError(exc.reason, index, poly_id) from None
+    return tuple(result)

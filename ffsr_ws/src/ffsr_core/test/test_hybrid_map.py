@@ -1,0 +1,149 @@
+"""Coupling normalisation, periodic clearance, the hybrid overlay and build_maps."""
+
+import numpy as np
+import pytest
+
+from ffsr_core.cspace.grid import JointGrid
+from ffsr_core.cspace.hybrid_map import (CouplingNormalisation, MapOptions, build_maps,
+                                         clearance_map, hybrid_layer, normalise_coupling)
+from ffsr_core.cspace.obstruction_map import obstruction_map
+from ffsr_core.scenario import load_scenario
+
+OBSTACLE = {"id": "block", "polygon": [[0.6, 0.3], [0.9, 0.3], [0.9, 0.6], [0.6, 0.6]]}
+
+
+def small_scenario(**maps):
+    return load_scenario({
+        "robot": "spart_2dof",
+        "base": {"pose": [0.0, 0.0, 0.2], "mode": "free_floating"},
+        "grid": {"resolution": 0.05},
+        "obstacles": [OBSTACLE],
+        "start": {"joints": [0.3, 0.4]},
+        "goal": {"joints": [-1.0, 1.0]},
+        "maps": maps,
+    })
+
+
+def test_normalise_coupling_records_min_max_and_handles_inf():
+    raw = np.array([[2.0, 4.0], [3.0, np.inf]])
+    coupling, norm = normalise_coupling(raw, "joint_to_base_rotational", "sigma_max")
+    assert norm == CouplingNormalisation(2.0, 4.0, "joint_to_base_rotational", "sigma_max")
+    np.testing.assert_allclose(coupling, [[0.0, 1.0], [0.5, 1.0]])
+    np.testing.assert_allclose(norm.apply([1.0, 3.0, 5.0]), [0.0, 0.5, 1.0])
+    flat, _ = normalise_coupling(np.full((2, 2), 7.0), "joint_to_base_rotational", "mean")
+    assert not flat.any()
+    with pytest.raises(ValueError, match="NaN"):
+        normalise_coupling(np.array([1.0, np.nan]), "joint_to_base_rotational", "mean")
+    with pytest.raises(ValueError, match="no finite"):
+        normalise_coupling(np.array([np.inf]), "joint_to_base_rotational", "mean")
+
+
+def periodic_distances(obstructed, grid):
+    """Brute force: every cell against every obstructed cell, periodic axes wrapped."""
+    cells = np.argwhere(np.ones(grid.shape, bool))
+    blocked = np.argwhere(obstructed)
+    delta = np.abs(cells[:, None, :] - blocked[None, :, :])
+    shape = np.asarray(grid.shape)
+    delta = np.where(grid.periodic, np.minimum(delta, shape - delta), delta)
+    return np.sqrt(np.sum((delta * grid.resolution) ** 2, axis=-1)).min(axis=1).reshape(grid.shape)
+
+
+@pytest.mark.parametrize("periodic", [(False, True), (True, True), (False, False)])
+def test_clearance_is_the_periodic_distance_to_the_nearest_obstructed_cell(periodic):
+    lower, upper = [0.0, 0.0], [2 * np.pi, 2 * np.pi]
+    grid = JointGrid(lower, upper, [0.3, 0.2], periodic)
+    rng = np.random.default_rng(4)
+    obstructed = rng.random(grid.shape) < 0.02
+    expected = periodic_distances(obstructed, grid)
+    np.testing.assert_allclose(clearance_map(obstructed, grid), expected)
+    # One obstructed cell on the seam: its neighbour across the seam is one cell away.
+    seam = np.zeros(grid.shape, bool)
+    seam[5, 0] = True
+    clearance = clearance_map(seam, grid)
+    expected = grid.resolution[1] if periodic[1] else (grid.shape[1] - 1) * grid.resolution[1]
+    assert clearance[5, -1] == pytest.approx(expected)
+    assert np.isinf(clearance_map(np.zeros(grid.shape, bool), grid)).all()
+
+
+def test_hybrid_layer_weights_and_forbids_obstructed_cells():
+    coupling = np.array([[0.0, 0.5], [1.0, 0.2]])
+    obstructed = np.array([[False, False], [False, True]])
+    clearance = np.array([[0.1, 1.0], [0.25, 0.0]])
+    options = MapOptions(coupling_weight=1.0, clearance_weight=3.0, clearance_range=0.5)
+    hybrid = hybrid_layer(coupling, obstructed, clearance, options)
+    assert hybrid[1, 1] == np.inf
+    expected = [(0.0 + 3 * 0.8) / 4, 0.5 / 4, (1.0 + 3 * 0.5) / 4]
+    np.testing.assert_allclose(hybrid[~obstructed], expected)
+    only_coupling = hybrid_layer(coupling, obstructed, clearance, MapOptions())
+    np.testing.assert_allclose(only_coupling[~obstructed], coupling[~obstructed])
+
+
+def test_build_maps_from_a_scenario():
+    scenario = small_scenario(clearance_weight=1.0, clearance_range=0.4)
+    maps = build_maps(scenario)
+    grid = scenario.grid
+    for layer in (maps.coupling, maps.coupling_raw, maps.obstructed, maps.clearance, maps.hybrid):
+        assert layer.shape == grid.shape
+    assert maps.options.reference_q == (0.3, 0.4)
+    assert set(maps.timings) == {"coupling", "obstruction", "clearance", "hybrid", "total"}
+    # The rotational coupling: |J_bw|, the row the model's coupling matrix gives.
+    q = grid.cell_centres()
+    j_bw = scenario.robot.coupling_matrix(q, 0.2)[..., 2, :]
+    raw = np.linalg.norm(j_bw, axis=-1)
+    np.testing.assert_allclose(maps.coupling_raw, raw, rtol=1e-10)
+    low, high = raw.min(), raw.max()
+    np.testing.assert_allclose(maps.coupling, (raw - low) / (high - low), atol=1e-12)
+    assert (maps.normalisation.min, maps.normalisation.max) == pytest.approx((low, high))
+    expected = obstruction_map(scenario.robot, scenario.obstacles, grid, 9, "free_floating",
+                               (0.0, 0.0, 0.2), (0.3, 0.4))
+    np.testing.assert_array_equal(maps.obstructed, expected)
+    assert 0 < expected.sum() < expected.size
+    np.testing.assert_array_equal(np.isfinite(maps.hybrid), maps.free)
+    assert maps.hybrid[maps.free].min() >= 0 and maps.hybrid[maps.free].max() <= 1
+    # Only the obstacles change: the coupling layer is reused, the rest follows them.
+    moved = scenario.with_obstacles([[[-0.9, 0.3], [-0.6, 0.3], [-0.6, 0.6]]])
+    again = build_maps(moved, coupling_raw=maps.coupling_raw)
+    np.testing.assert_array_equal(again.coupling, maps.coupling)
+    assert not np.array_equal(again.obstructed, maps.obstructed)
+    with pytest.raises(ValueError, match="coupling_raw has shape"):
+        build_maps(moved, coupling_raw=maps.coupling_raw[:-1])
+
+
+def test_build_maps_from_a_model(robot_presets):
+    model = robot_presets["spart_2dof"]
+    grid = JointGrid.for_robot(model, 0.1)
+    options = MapOptions(samples_per_cell="conservative", base_mode="fixed",
+                         factor="joint_to_base_translational", scalar="mean")
+    maps = build_maps(model, [OBSTACLE], grid, options)
+    assert maps.grid is grid and maps.normalisation.factor == "joint_to_base_translational"
+    np.testing.assert_array_equal(
+        maps.obstructed, obstruction_map(model, [OBSTACLE], grid, "conservative", "fixed"))
+    assert maps.polygons[0].id == "block"
+    assert not build_maps(model).obstructed.any()
+
+
+def test_the_default_scenario_builds_with_its_start_free():
+    scenario = load_scenario("default")
+    maps = build_maps(scenario)
+    start = np.asarray(maps.options.reference_q)
+    np.testing.assert_allclose(start, scenario.reference_configuration())
+    assert maps.free[tuple(scenario.grid.index_of(start))]
+    assert maps.grid.shape == scenario.grid.shape
+
+
+@pytest.mark.parametrize("field, value", [
+    ("factor", "joint_to_base"), ("scalar", "max"), ("samples_per_cell", 0),
+    ("samples_per_cell", "dense"), ("samples_per_cell", True), ("link_geometry", "capsule"),
+    ("base_mode", "floating"), ("base_pose", (0.0, 0.0)), ("base_pose", (0.0, np.nan, 0.0)),
+    ("coupling_weight", -1.0), ("clearance_weight", np.inf), ("clearance_range", 0.0),
+    ("coupling_clip", 0.0), ("coupling_clip_percentile", 101), ("coupling_log", "yes"),
+    ("reference_q", (0.0, np.nan)),
+])
+def test_bad_map_options_name_the_field(field, value):
+    with pytest.raises(ValueError, match=field):
+        MapOptions(**{field: value})
+
+
+def test_weights_must_not_both_be_zero():
+    with pytest.raises(ValueError, match="both be 0"):
+        MapOptions(coupling_weight=0.0, clearance_weight=0.0)
