@@ -12,11 +12,22 @@ See docs/design.md for the layout and docs/physics.md for the equations.
 from ffsr_core.robot.model import Base, Kinematics, Link, RobotModel
 
 # --- robot loading (robot/loader.py)
+from ffsr_core.robot.loader import RobotConfigError, list_presets, load_robot, robot_from_dict
 
 # --- coupling factors and map (coupling/)
+# (factor and scalar names, defaults and the clip ceiling: ffsr_core.coupling)
+from ffsr_core.coupling import (coupling_factor, coupling_map, singular_value_range,
+                                singular_values)
 
 # --- base motion (dynamics/)
+from ffsr_core.dynamics import (BaseMotion, attitude_change_along_path, integrate_base_motion,
+                                segment_attitude_changes)
 
 # --- configuration space (cspace/) and scenario (scenario.py)
+from ffsr_core.cspace import (CouplingNormalisation, CSpaceMaps, GridError, JointGrid, MapOptions,
+                             OccupancyLayout, Polygon, PolygonError, base_poses, build_maps,
+                             clearance_map, from_occupancy_grid, obstruction_map, robot_collides,
+                             to_occupancy_grid, validate_polygons)
+from ffsr_core.scenario import Scenario, ScenarioError, Target, load_scenario
 
 # --- planning (planning/) and evaluation (evaluation/)
