@@ -31,3 +31,9 @@ from ffsr_core.cspace import (CouplingNormalisation, CSpaceMaps, GridError, Join
 from ffsr_core.scenario import Scenario, ScenarioError, Target, load_scenario
 
 # --- planning (planning/) and evaluation (evaluation/)
+from ffsr_core.planning import (PLANNERS, FieldParameters, GraphPlanner, PathCost, Planner,
+                                PlanningError, PlanningProblem, PlanRequest, PlanResult,
+                                PlanStatus, PotentialFieldPlanner, Trajectory, get_planner,
+                                ik_branches, plan, planning_problem, predict_disturbance,
+                                register_planner, time_parameterize)
+from ffsr_core.evaluation import PathMetrics, ScoreWeights, evaluate_path

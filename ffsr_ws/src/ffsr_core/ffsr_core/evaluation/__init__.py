@@ -1,0 +1,3 @@
+"""Path evaluation: Eva, lengths, clearance, base disturbance, comprehensive score."""
+
+from ffsr_core.evaluation.metrics import PathMetrics, ScoreWeights, evaluate_path, path_metrics

@@ -1,0 +1,83 @@
+"""Path evaluation: Eva, lengths, clearance, disturbance against the integrator, score."""
+
+import re
+from dataclasses import fields
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ffsr_core.dynamics.base_motion import integrate_base_motion
+from ffsr_core.evaluation.metrics import PathMetrics, ScoreWeights, evaluate_path
+from ffsr_core.planning.paths import arc_length, cell_values, densify
+from ffsr_core.planning.problem import planning_problem
+from ffsr_core.scenario import load_scenario
+
+MESSAGE = Path(__file__).resolve().parents[2] / "ffsr_msgs" / "msg" / "PathMetrics.msg"
+PATH = np.array([[1.6, 1.3], [1.2, 1.8], [0.8, 1.6], [0.5, 1.35]])
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario("default")
+
+
+@pytest.fixture(scope="module")
+def metrics(scenario):
+    return evaluate_path(scenario, PATH)
+
+
+def test_fields_are_the_messages():
+    names = re.findall(r"^float64 (\w+)", MESSAGE.read_text(), re.MULTILINE)
+    assert [f.name for f in fields(PathMetrics)] == names
+
+
+def test_eva_is_the_arc_length_mean_of_the_hybrid_map(scenario, metrics):
+    problem = planning_problem(scenario)
+    # Rows bunched on one segment do not weigh it more: samples are equal in arc length.
+    bunched = np.vstack((densify(PATH[:2], 0.001), PATH[2:]))
+    assert evaluate_path(scenario, bunched).eva == pytest.approx(metrics.eva, abs=1e-3)
+    # Inside a single cell Eva is that cell's value.
+    centre = problem.grid.angle_of([100, 150])
+    tiny = centre + np.array([[0.0, 0.0], [0.002, 0.001]])
+    assert evaluate_path(scenario, tiny).eva == pytest.approx(
+        float(cell_values(problem.grid, problem.maps.hybrid, centre)))
+    assert 0.0 <= metrics.eva <= 1.0
+
+
+def test_lengths_and_clearance(scenario, metrics):
+    assert metrics.joint_length == pytest.approx(arc_length(PATH)[-1])
+    fixed = scenario.with_base(mode="fixed")
+    model = scenario.robot
+    # Joint 1 alone on a fixed base: the end effector runs an arc of radius |p_e - p_1|.
+    arc = np.array([[0.5, 2.0], [1.5, 2.0]])
+    kin = model.forward_kinematics(arc[0], scenario.base_pose)
+    radius = np.linalg.norm(kin.end_effector - kin.joint_positions[0])
+    assert evaluate_path(fixed, arc).cartesian_length == pytest.approx(radius * 1.0, rel=1e-5)
+    problem = planning_problem(scenario)
+    start_clearance = problem.maps.clearance[tuple(problem.grid.index_of(PATH[0]))]
+    assert 0.0 < metrics.min_clearance <= start_clearance + problem.grid.resolution.max()
+
+
+def test_disturbance_matches_the_integrator(scenario, metrics):
+    problem = planning_problem(scenario)
+    dense = densify(PATH, 0.5 * problem.grid.resolution)
+    # The base motion is timing-free: arc length serves as time.
+    motion = integrate_base_motion(problem.model, (arc_length(dense), dense),
+                                   problem.base_poses(dense[0]))
+    assert metrics.final_attitude_change == pytest.approx(motion.final_attitude_change, abs=1e-8)
+    assert metrics.peak_attitude_change == pytest.approx(motion.peak_attitude_change, abs=1e-8)
+    assert metrics.total_attitude_variation == pytest.approx(motion.total_attitude_variation, abs=1e-6)
+    assert metrics.peak_base_displacement == pytest.approx(motion.peak_base_displacement, abs=1e-8)
+    assert metrics.peak_attitude_change > 0.1  # this arm turns the base noticeably
+
+
+def test_comprehensive_score(scenario, metrics):
+    problem = planning_problem(scenario)
+    ends = problem.model.forward_kinematics(PATH[[0, -1]], problem.base_poses(PATH[[0, -1]]))
+    chord = np.linalg.norm(np.diff(ends.end_effector, axis=0))
+    w = ScoreWeights()
+    assert metrics.comprehensive_score == pytest.approx(
+        w.eva * metrics.eva + w.length * metrics.cartesian_length / chord)
+    heavier = evaluate_path(scenario, PATH, weights=ScoreWeights(eva=1.0, length=0.0))
+    assert heavier.comprehensive_score == pytest.approx(metrics.eva)

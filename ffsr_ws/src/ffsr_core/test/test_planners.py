@@ -1,0 +1,239 @@
+"""Planners on the default scenario: success, dense collision checks, the issue's
+orderings, every failure status, the registry and the map caches."""
+
+import re
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ffsr_core.cspace.collision import robot_collides
+from ffsr_core.cspace.hybrid_map import build_maps, clearance_map, hybrid_layer
+from ffsr_core.planning.graph_search import search_graph
+from ffsr_core.planning.interface import (PLANNERS, REGISTRY, PlanRequest, get_planner, plan,
+                                          register_planner)
+from ffsr_core.planning.paths import densify, grid_coordinates, path_is_free
+from ffsr_core.planning.problem import planning_problem
+from ffsr_core.planning.status import PlanningError, PlanStatus
+from ffsr_core.scenario import load_scenario
+
+PAIRINGS = (1, 2)
+SERVICE = Path(__file__).resolve().parents[2] / "ffsr_msgs" / "srv" / "PlanPath.srv"
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return load_scenario("default")
+
+
+@pytest.fixture(scope="module")
+def problem(scenario):
+    return planning_problem(scenario)
+
+
+@pytest.fixture(scope="module")
+def results(scenario):
+    """{(planner, branch): PlanResult} for every planner on A1->B1 and A2->B2."""
+    return {(name, b): plan(scenario, name, start_branch=b, goal_branch=b)
+            for name in PLANNERS for b in PAIRINGS}
+
+
+def metric(results, name, b, field):
+    return getattr(results[name, b].metrics, field)
+
+
+# ------------------------------------------------------------------ interface
+def test_status_numbers_are_the_services():
+    constants = dict(re.findall(r"^uint16 (\w+)=(\d+)", SERVICE.read_text(), re.MULTILINE))
+    assert {s.name: s.value for s in PlanStatus} == {k: int(v) for k, v in constants.items()}
+    assert PlanStatus.NONE == 0
+
+
+def test_planners_and_registry(scenario):
+    assert PLANNERS == ("liu_apf", "hybrid_apf", "shortest", "hybrid_optimal", "min_disturbance")
+
+    class StraightLine:
+        name = "test_straight_line"
+
+        def solve(self, problem, request: PlanRequest):
+            return np.array([request.start, request.goal])
+
+    register_planner(StraightLine())
+    try:
+        q0, q1 = [1.4, 3.0], [1.6, 3.1]
+        result = plan(scenario, "test_straight_line", start=q0, goal=q1)
+        assert result.succeeded and (result.start_branch, result.goal_branch) == (0, 0)
+        np.testing.assert_allclose(result.path[[0, -1]], [q0, q1])
+        with pytest.raises(ValueError, match="already registered"):
+            register_planner(StraightLine())
+    finally:
+        del REGISTRY["test_straight_line"]
+    assert plan(scenario, "nonexistent").status == PlanStatus.INVALID_PLANNER
+
+
+# ------------------------------------------------------------------ success
+@pytest.mark.parametrize("name", PLANNERS)
+@pytest.mark.parametrize("b", PAIRINGS)
+def test_every_planner_reaches_both_pairings(results, problem, scenario, name, b):
+    result = results[name, b]
+    assert result.status == PlanStatus.NONE, result.message
+    assert (result.start_branch, result.goal_branch) == (b, b)
+    grid, path = problem.grid, result.path
+    # Rows at most half a cell apart, so straight segments stay in the checked cells.
+    assert np.all(np.abs(np.diff(grid_coordinates(grid, path), axis=0)) <= 0.5 + 1e-9)
+    assert path_is_free(grid, problem.free, path)
+    effector = problem.model.forward_kinematics(path[[0, -1]], problem.base_poses(path[[0, -1]]))
+    np.testing.assert_allclose(effector.end_effector, [scenario.start.point, scenario.goal.point],
+                               atol=1e-9)
+
+
+@pytest.mark.parametrize("name", PLANNERS)
+def test_paths_are_collision_free_under_a_dense_check(results, problem, name):
+    """robot_collides against the polygons every 0.002 rad, not only the grid cells."""
+    for b in PAIRINGS:
+        dense = densify(results[name, b].path, 0.002)
+        hits = robot_collides(problem.model, dense, problem.base_poses(dense), problem.maps.polygons)
+        assert not hits.any(), f"{name} A{b}->B{b} collides at {dense[hits][:3]}"
+
+
+# ------------------------------------------------------------------ orderings
+@pytest.mark.parametrize("b", PAIRINGS)
+def test_hybrid_apf_is_colder_and_slightly_longer_than_liu(results, b):
+    """Longer in joint space; the end-effector path stays within 10 % (on this robot the
+    cold zone is the folded arm, which keeps the end effector nearer the base: see
+    scenarios/default.yaml)."""
+    assert metric(results, "hybrid_apf", b, "eva") < metric(results, "liu_apf", b, "eva")
+    liu, hybrid = (metric(results, n, b, "joint_length") for n in ("liu_apf", "hybrid_apf"))
+    assert liu < hybrid < 1.3 * liu
+    liu, hybrid = (metric(results, n, b, "cartesian_length") for n in ("liu_apf", "hybrid_apf"))
+    assert abs(hybrid - liu) < 0.1 * liu
+
+
+def test_the_branch_through_the_hot_zone_has_the_higher_eva(results):
+    hot = max(PAIRINGS, key=lambda b: metric(results, "hybrid_apf", b, "eva"))
+    for name in PLANNERS:
+        cold = [b for b in PAIRINGS if b != hot][0]
+        assert metric(results, name, hot, "eva") > metric(results, name, cold, "eva"), name
+
+
+@pytest.mark.parametrize("b", PAIRINGS)
+def test_hybrid_optimal_beats_the_potential_fields_on_its_objective(results, problem, b):
+    objective = get_planner("hybrid_optimal").path_cost
+    best = objective(problem, results["hybrid_optimal", b].path)
+    for name in ("liu_apf", "hybrid_apf"):
+        assert best <= objective(problem, results[name, b].path), name
+
+
+@pytest.mark.parametrize("b", PAIRINGS)
+def test_min_disturbance_disturbs_the_base_least(results, b):
+    variation = {n: metric(results, n, b, "total_attitude_variation") for n in PLANNERS}
+    assert min(variation, key=variation.get) == "min_disturbance", variation
+    for name in ("liu_apf", "hybrid_apf"):
+        assert metric(results, "min_disturbance", b, "peak_attitude_change") < \
+            metric(results, name, b, "peak_attitude_change")
+
+
+def test_default_branches_are_the_best_scoring_pairing(scenario, results):
+    result = plan(scenario, "shortest")
+    assert result.succeeded
+    pairs = {(s, g): plan(scenario, "shortest", start_branch=s, goal_branch=g)
+             for s in PAIRINGS for g in PAIRINGS}
+    scores = {k: r.metrics.comprehensive_score for k, r in pairs.items() if r.succeeded}
+    assert (result.start_branch, result.goal_branch) == min(scores, key=scores.get)
+
+
+def test_periodic_joint_wraps(problem, scenario):
+    """Across the seam of joint 2 the shortest way is 0.6 rad, not 2 pi - 0.6."""
+    free = np.argwhere(problem.free)
+    q1 = problem.grid.axes[0][int(np.median(free[:, 0]))]
+    result = plan(scenario, "shortest", start=[q1, 0.3], goal=[q1, 2 * np.pi - 0.3])
+    assert result.succeeded, result.message
+    assert result.metrics.joint_length == pytest.approx(0.6, abs=0.02)
+
+
+def test_graph_is_built_once_per_maps(problem):
+    cost = get_planner("shortest").cost
+    assert search_graph(problem, cost) is search_graph(problem, cost)
+
+
+# ------------------------------------------------------------------ failures
+def _obstructed_joints(problem, which=0):
+    cell = np.argwhere(problem.maps.obstructed)[which]
+    return problem.grid.angle_of(cell)
+
+
+def test_endpoint_failures(scenario, problem):
+    blocked = _obstructed_joints(problem)
+    inside_obstacle = problem.maps.polygons[0].vertices.mean(axis=0)
+    cases = {
+        PlanStatus.START_OCCUPIED: dict(start=blocked),
+        PlanStatus.GOAL_OCCUPIED: dict(goal=blocked),
+        PlanStatus.START_UNREACHABLE: dict(start={"point": [6.0, 6.0]}),
+        PlanStatus.GOAL_UNREACHABLE: dict(goal={"point": [0.0, 9.0]}),
+        PlanStatus.START_OUTSIDE_MAP: dict(start=[4.0, 1.0]),
+        PlanStatus.GOAL_OUTSIDE_MAP: dict(goal=[-0.5, 1.0]),
+        PlanStatus.INVALID_REQUEST: dict(start_branch=3),
+    }
+    for status, kwargs in cases.items():
+        for name in ("shortest", "liu_apf"):
+            result = plan(scenario, name, **kwargs)
+            assert result.status == status, (status, kwargs, result.message)
+            assert result.path.shape == (0, 2) and result.metrics is None
+    # A point inside an obstacle: every branch reaches it, every branch collides.
+    result = plan(scenario, "shortest", start={"point": inside_obstacle.tolist()})
+    assert result.status == PlanStatus.START_OCCUPIED, result.message
+    assert "branch 1" in result.message and "branch 2" in result.message
+    assert plan(scenario, "shortest", start=[1.0, 2.0, 3.0]).status == PlanStatus.INVALID_REQUEST
+
+
+def _maps_with(problem, obstructed):
+    """The problem's maps with another obstruction layer (clearance and hybrid rebuilt)."""
+    maps = problem.maps
+    clearance = clearance_map(obstructed, maps.grid)
+    return replace(maps, obstructed=obstructed, clearance=clearance,
+                   hybrid=hybrid_layer(maps.coupling, obstructed, clearance, maps.options))
+
+
+@pytest.fixture(scope="module")
+def empty_maps(scenario):
+    return build_maps(scenario.with_obstacles([]))
+
+
+def test_no_path_through_a_wall(scenario, empty_maps):
+    """A band of obstructed cells across every joint-2 value splits joint 1's range."""
+    grid = empty_maps.grid
+    obstructed = np.zeros(grid.shape, bool)
+    obstructed[150:160, :] = True
+    maps = _maps_with(planning_problem(scenario, empty_maps), obstructed)
+    for name in ("shortest", "hybrid_optimal", "min_disturbance"):
+        result = plan(scenario, name, start=[0.5, 3.0], goal=[2.5, 3.0], maps=maps)
+        assert result.status == PlanStatus.NO_VALID_PATH, name
+
+
+def test_potential_field_stalls_in_a_cup(scenario, empty_maps):
+    """A U-shaped C-obstacle open towards the start traps the descent: LOCAL_MINIMUM,
+    while the graph search goes round it."""
+    grid = empty_maps.grid
+    q1, q2 = np.meshgrid(*grid.axes, indexing="ij")
+    bottom = (q1 > 1.8) & (q1 < 1.9) & (np.abs(q2 - 3.1) < 0.8)
+    arms = (q1 > 1.2) & (q1 < 1.9) & (np.abs(np.abs(q2 - 3.1) - 0.75) < 0.05)
+    maps = _maps_with(planning_problem(scenario, empty_maps), bottom | arms)
+    start, goal = [0.8, 3.1], [2.4, 3.1]
+    for name in ("liu_apf", "hybrid_apf"):
+        result = plan(scenario, name, start=start, goal=goal, maps=maps)
+        assert result.status == PlanStatus.LOCAL_MINIMUM, (name, result.message)
+        assert result.path.shape == (0, 2)
+    assert plan(scenario, "shortest", start=start, goal=goal, maps=maps).succeeded
+
+
+def test_potential_field_iteration_limit(scenario):
+    result = plan(scenario, "liu_apf", start_branch=1, goal_branch=1, max_iterations=5)
+    assert result.status == PlanStatus.ITERATION_LIMIT and result.path.shape == (0, 2)
+
+
+def test_bad_weights_are_an_invalid_request(problem):
+    planner = get_planner("hybrid_optimal")
+    with pytest.raises(PlanningError) as error:
+        planner.cost_for({"length_weight": 0.0, "coupling_weight": 0.0})
+    assert error.value.status == PlanStatus.INVALID_REQUEST
