@@ -12,30 +12,16 @@ time; exits 1 only if the two maps differ.
     python ffsr_ws/bench/bench_obstruction_map.py [--scenario default] [--repeats 5]
 """
 
-import os
+import argparse
 
-# One core: the figure must not depend on how many BLAS threads the machine offers.
-for _variable in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ[_variable] = "1"
+import benchkit  # noqa: F401  (one BLAS thread, before numpy)
+import numpy as np
+from benchkit import machine_description, median_time
 
-import argparse  # noqa: E402
-import platform  # noqa: E402
-import statistics  # noqa: E402
-import sys  # noqa: E402
-import time  # noqa: E402
-from pathlib import Path  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-try:
-    import ffsr_core  # noqa: F401
-except ImportError:  # run from a source checkout without the workspace installed
-    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src" / "ffsr_core"))
-
-from ffsr_core.cspace.collision import base_poses, robot_collides  # noqa: E402
-from ffsr_core.cspace.hybrid_map import build_maps  # noqa: E402
-from ffsr_core.cspace.obstruction_map import obstruction_map, sample_offsets  # noqa: E402
-from ffsr_core.scenario import load_scenario  # noqa: E402
+from ffsr_core.cspace.collision import base_poses, robot_collides
+from ffsr_core.cspace.hybrid_map import build_maps
+from ffsr_core.cspace.obstruction_map import obstruction_map, sample_offsets
+from ffsr_core.scenario import load_scenario
 
 
 def baseline_map(model, polygons, grid, options, reference_q) -> np.ndarray:
@@ -43,26 +29,6 @@ def baseline_map(model, polygons, grid, options, reference_q) -> np.ndarray:
     q = grid.cell_centres()[..., None, :] + sample_offsets(grid, options.samples_per_cell)
     poses = base_poses(model, q, options.base_mode, options.base_pose, reference_q)
     return robot_collides(model, q, poses, polygons, options.link_geometry).any(axis=-1)
-
-
-def median_time(run, repeats: int):
-    times, result = [], None
-    for _ in range(repeats):
-        start = time.perf_counter()
-        result = run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times), result
-
-
-def cpu_name() -> str:
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
 
 
 def main() -> int:
@@ -78,8 +44,7 @@ def main() -> int:
     reference_q = scenario.reference_configuration()
     model, polygons, grid = scenario.robot, scenario.obstacles, scenario.grid
     samples = grid.size * len(sample_offsets(grid, options.samples_per_cell))
-    print(f"machine: {cpu_name()}, Python {platform.python_version()}, "
-          f"numpy {np.__version__}, 1 thread")
+    print(f"machine: {machine_description()}")
     print(f"scenario {scenario.name}: grid {grid.shape[0]} x {grid.shape[1]} = {grid.size} cells, "
           f"{options.samples_per_cell} samples per cell = {samples} configurations, "
           f"{len(polygons)} obstacles, base {options.base_mode}, links {options.link_geometry}")

@@ -6,7 +6,7 @@ graph (same nodes, edges and weights; heuristic: the cost's length weight times 
 joint-space distance, periodic joints wrapped, which no path can beat), in the same
 run, and both searches' path costs are compared (they must agree: both are optimal).
 
-    PYTHONPATH=ffsr_ws/src/ffsr_core python ffsr_ws/bench/bench_planners.py [--repeats 7]
+    python ffsr_ws/bench/bench_planners.py [--repeats 7]
 """
 
 from __future__ import annotations
@@ -15,7 +15,9 @@ import argparse
 import heapq
 import time
 
+import benchkit  # noqa: F401  (one BLAS thread, before numpy)
 import numpy as np
+from benchkit import machine_description, median_time
 
 from ffsr_core.planning.graph_search import GraphPlanner, cell_path, search_graph
 from ffsr_core.planning.interface import (PLANNERS, PlanRequest, endpoint_branches, get_planner,
@@ -58,22 +60,13 @@ def heapq_astar(graph, grid, start: int, goal: int) -> tuple[list[int], float]:
     return cells[::-1], best[goal]
 
 
-def median_time(call, repeats: int) -> float:
-    """Median wall time of ``call()`` over ``repeats`` runs, s."""
-    times = []
-    for _ in range(repeats):
-        tic = time.perf_counter()
-        call()
-        times.append(time.perf_counter() - tic)
-    return float(np.median(times))
-
-
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", default="default")
     parser.add_argument("--repeats", type=int, default=7)
     args = parser.parse_args(argv)
 
+    print(f"machine: {machine_description()}")
     scenario = load_scenario(args.scenario)
     tic = time.perf_counter()
     maps = scenario_maps(scenario)
@@ -95,14 +88,14 @@ def main(argv=None) -> None:
         planner = get_planner(name)
         for b in sorted(set(starts) & set(goals)):
             request = PlanRequest(starts[b], goals[b], {})
-            solve = median_time(lambda: planner.solve(problem, request), args.repeats)
+            solve = median_time(lambda: planner.solve(problem, request), args.repeats)[0]
             whole = median_time(lambda: plan(scenario, name, maps=maps, start_branch=b,
-                                             goal_branch=b), args.repeats)
+                                             goal_branch=b), args.repeats)[0]
             line = f"{name:16s} A{b}->B{b} {1e3 * solve:9.1f} {1e3 * whole:10.1f}"
             if isinstance(planner, GraphPlanner):
                 graph = search_graph(problem, planner.cost)
                 s, g = int(cell_of(problem.grid, starts[b])), int(cell_of(problem.grid, goals[b]))
-                search = median_time(lambda: cell_path(graph, s, g), args.repeats)
+                search = median_time(lambda: cell_path(graph, s, g), args.repeats)[0]
                 cells = cell_path(graph, s, g)
                 cost = float(sum(graph.weights[u, v] for u, v in zip(cells[:-1], cells[1:])))
                 tic = time.perf_counter()
