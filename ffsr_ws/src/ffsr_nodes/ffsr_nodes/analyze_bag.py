@@ -1,0 +1,270 @@
+"""analyze_bag: the comparison table and the figures of a recorded run.
+
+    analyze_bag BAG [--output DIR]
+
+BAG is a rosbag2 folder, ours (bag_recorder) or one ``ros2 bag record`` wrote; messages
+are decoded from the definitions stored in it. It needs the map layers and map info,
+the published plans (/ffsr/plan) and, for the measured columns and the motion figures,
+the simulator's /ffsr/base_disturbance, /ffsr/joint_states and /ffsr/base_odom. With
+the planning service's introspection events (/ffsr/plan_path/_service_event) the
+table also lists the calls that failed.
+
+Writes to DIR (default: ``<BAG>/../analysis``): ``comparison.csv`` (SI units, full
+precision), ``comparison.md`` and the PNG figures; prints the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from rosbags.highlevel import AnyReaderError
+
+from ffsr_core import load_robot
+from ffsr_core.planning.status import PlanStatus
+from ffsr_core.report import COLUMNS as PLANNING_COLUMNS
+from ffsr_nodes import bag_io, figures, qos
+from ffsr_nodes.conversions import joint_names, maps_from_msgs, to_seconds
+
+RESPONSE_SENT = 2  # service_msgs/ServiceEventInfo.event_type
+JOINTS = 2         # the maps (OccupancyGrid layers) and the figures are of two-joint arms
+PLAN_EVENTS = qos.PLAN_PATH + '/_service_event'
+# The simulator's measurement of each executed plan, after the planning columns.
+MEASURED_COLUMNS = (
+    ('sim_peak_attitude_change', 'sim peak |dth0| [rad]', '{:.4f}'),
+    ('sim_final_attitude_change', 'sim final dth0 [rad]', '{:+.4f}'),
+    ('sim_peak_base_displacement', 'sim peak base disp [m]', '{:.4f}'),
+    ('sim_collided', 'sim collided', '{}'),
+)
+COLUMNS = (('plan_id', 'plan', '{}'),) + PLANNING_COLUMNS + MEASURED_COLUMNS
+NAN = float('nan')
+# What a bag that cannot be analysed raises.
+ANALYSIS_ERRORS = (OSError, ValueError, LookupError, AnyReaderError)
+
+
+@dataclass
+class Recording:
+    """What the analysis takes from a bag, each list in bag (receive) order."""
+
+    layers: dict = field(default_factory=dict)         # kind -> latest OccupancyGrid
+    map_info: object = None                             # latest MapInfo
+    plans: list = field(default_factory=list)          # Plan, first of each plan_id
+    calls: list = field(default_factory=list)          # PlanPath responses
+    disturbances: dict = field(default_factory=dict)   # plan_id -> [BaseDisturbance]
+    joint_states: list = field(default_factory=list)   # JointState
+    odometry: list = field(default_factory=list)       # Odometry
+
+    def final(self, plan_id: str):
+        """The simulator's final (complete) disturbance message of a plan, or None."""
+        return next((m for m in reversed(self.disturbances.get(plan_id, [])) if m.complete),
+                    None)
+
+
+def read_recording(bag: Path) -> Recording:
+    """The messages of ``bag`` the analysis uses."""
+    rec = Recording()
+    layer_kinds = {topic: kind for kind, topic in qos.MAP_LAYERS.items()}
+    wanted = set(layer_kinds) | {qos.MAP_INFO, qos.PLAN, PLAN_EVENTS, qos.BASE_DISTURBANCE,
+                                 qos.JOINT_STATES, qos.BASE_ODOM}
+    with bag_io.open_reader(bag) as reader:
+        connections = [c for c in reader.connections if c.topic in wanted]
+        for connection, _, raw in reader.messages(connections=connections):
+            msg = reader.deserialize(raw, connection.msgtype)
+            topic = connection.topic
+            if topic in layer_kinds:
+                rec.layers[layer_kinds[topic]] = msg
+            elif topic == qos.MAP_INFO:
+                rec.map_info = msg
+            elif topic == qos.PLAN:
+                if all(p.plan_id != msg.plan_id for p in rec.plans):
+                    rec.plans.append(msg)
+            elif topic == PLAN_EVENTS:
+                if msg.info.event_type == RESPONSE_SENT and len(msg.response):
+                    rec.calls.append(msg.response[0])
+            elif topic == qos.BASE_DISTURBANCE:
+                rec.disturbances.setdefault(msg.plan_id, []).append(msg)
+            elif topic == qos.JOINT_STATES:
+                rec.joint_states.append(msg)
+            elif topic == qos.BASE_ODOM:
+                rec.odometry.append(msg)
+    return rec
+
+
+def branch_label(start: int, goal: int) -> str:
+    """A<start>->B<goal> (ffsr_core's branch numbers: 1, 2, ...; 0 = joints, -1 = none)."""
+    name = {0: 'joints', -1: '?'}
+    return f'{name.get(start, f"A{start}")}->{name.get(goal, f"B{goal}")}'
+
+
+def _row(plan_id: str, result, status: str, final) -> dict:
+    """One table row; ``result`` is a Plan or a PlanPath response (same field names)."""
+    row = {'plan_id': plan_id or '-', 'planner': result.planner,
+           'branch': branch_label(result.start_branch, result.goal_branch), 'status': status}
+    m = result.metrics
+    for key in ('eva', 'joint_length', 'cartesian_length', 'min_clearance',
+                'peak_attitude_change', 'final_attitude_change', 'peak_base_displacement'):
+        row[key] = getattr(m, key) if status == PlanStatus.NONE.name else NAN
+    row['planning_time_ms'] = 1e3 * to_seconds(result.planning_time)
+    row['sim_peak_attitude_change'] = final.peak_attitude_change if final else NAN
+    row['sim_final_attitude_change'] = final.final_attitude_change if final else NAN
+    row['sim_peak_base_displacement'] = final.peak_base_displacement if final else NAN
+    row['sim_collided'] = ('yes' if final.collided else 'no') if final else '-'
+    return row
+
+
+def status_name(code: int) -> str:
+    """PlanPath error code -> its constant's name."""
+    try:
+        return PlanStatus(code).name
+    except ValueError:
+        return f'error {code}'
+
+
+def table_rows(rec: Recording) -> list[dict]:
+    """A row per planning call (from the service events) or, without them, per
+    published plan, with the simulator's final disturbance of that plan."""
+    if rec.calls:
+        return [_row(r.plan_id, r, status_name(r.error_code), rec.final(r.plan_id))
+                for r in rec.calls]
+    return [_row(p.plan_id, p, PlanStatus.NONE.name, rec.final(p.plan_id)) for p in rec.plans]
+
+
+def _cell(value, fmt: str) -> str:
+    return '-' if isinstance(value, float) and math.isnan(value) else fmt.format(value)
+
+
+def markdown_table(rows: list[dict]) -> str:
+    """The rows as a Markdown table with aligned columns (reads well in a terminal)."""
+    cells = [[header for _, header, _ in COLUMNS]]
+    cells += [[_cell(row[key], fmt) for key, _, fmt in COLUMNS] for row in rows]
+    cells = [[c.replace('|', r'\|') for c in line] for line in cells]
+    widths = [max(len(line[i]) for line in cells) for i in range(len(COLUMNS))]
+    lines = ['| ' + ' | '.join(c.ljust(w) for c, w in zip(line, widths)) + ' |' for line in cells]
+    lines.insert(1, '|' + '|'.join('-' * (w + 2) for w in widths) + '|')
+    return '\n'.join(lines)
+
+
+def write_csv(rows: list[dict], path: Path) -> None:
+    with open(path, 'w', newline='') as f:
+        writer = csv.DictWriter(f, fieldnames=[key for key, _, _ in COLUMNS])
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _yaw(orientation) -> float:
+    q = orientation
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def _stamp(msg) -> float:
+    return to_seconds(msg.header.stamp)
+
+
+def measured_motion(rec: Recording, plan_id: str, n: int):
+    """(t (M,) s, q (M, n) rad, base pose (M, 3)) of the simulator's execution of a plan,
+    or None. The simulator stamps the joint state, odometry and disturbance of one step
+    alike; the joint states stamped within the span of the plan's disturbance messages
+    are its own, and t is the trajectory time (BaseDisturbance.elapsed) at their stamps,
+    whatever the simulator's time scale."""
+    updates = rec.disturbances.get(plan_id, [])
+    stamps = np.array([_stamp(m) for m in updates])
+    if len(stamps) == 0:
+        return None
+    states = [m for m in rec.joint_states if stamps[0] <= _stamp(m) <= stamps[-1]]
+    odometry = [m for m in rec.odometry if stamps[0] <= _stamp(m) <= stamps[-1]]
+    if not states or not odometry:
+        return None
+    order = [list(states[0].name).index(name) for name in joint_names(n)] \
+        if len(states[0].name) else list(range(n))
+    state_t = np.array([_stamp(m) for m in states])
+    q = np.array([np.asarray(m.position)[order] for m in states])
+    odom_t = np.array([_stamp(m) for m in odometry])
+    poses = np.array([(m.pose.pose.position.x, m.pose.pose.position.y,
+                       _yaw(m.pose.pose.orientation)) for m in odometry])
+    nearest = np.abs(state_t[:, None] - odom_t[None, :]).argmin(axis=1)
+    elapsed = np.interp(state_t, stamps, [m.elapsed for m in updates])
+    return elapsed, q, poses[nearest]
+
+
+def plan_runs(rec: Recording, n: int) -> list[figures.Run]:
+    """A figures.Run per published plan, in order, with what the simulator measured."""
+    return [figures.Run(f'{p.planner} {branch_label(p.start_branch, p.goal_branch)}',
+                        np.array([point.positions for point in p.trajectory.points], dtype=float),
+                        *(measured_motion(rec, p.plan_id, n) or ()))
+            for p in rec.plans]
+
+
+def make_figures(rec: Recording, out: Path) -> list[Path]:
+    """Every figure the recording allows: the map and robot figures need the map
+    layers and map info (skipped with a warning without them)."""
+    runs = plan_runs(rec, JOINTS)
+    paths = [figures.joint_figure(runs, out / 'joint_angles.png'),
+             figures.base_figure(runs, out / 'base_motion.png')]
+    if rec.map_info is None or set(rec.layers) != set(qos.MAP_LAYERS):
+        print(f'analyze_bag: no complete map ({", ".join(qos.MAP_LAYERS.values())}, '
+              f'{qos.MAP_INFO}) in the bag: no map or robot figures', file=sys.stderr)
+        return paths
+    maps = maps_from_msgs(rec.map_info, rec.layers)
+    grid = maps.grid
+
+    def layer(values):
+        return figures.Layer(values, grid.lower, grid.upper)
+    obstacles = [np.asarray(p.vertices) for p in maps.polygons]
+    return [
+        figures.coupling_figure(layer(maps.coupling), out / 'coupling_map.png',
+                                f'{maps.options.factor}, {maps.options.scalar}'),
+        figures.obstruction_figure(layer(maps.obstructed), out / 'obstruction_map.png'),
+        figures.hybrid_figure(layer(maps.hybrid), runs, grid.periodic,
+                              out / 'hybrid_map_paths.png'),
+        figures.snapshot_figure(load_robot(rec.map_info.robot), runs, obstacles,
+                                out / 'robot_snapshots.png'),
+    ] + paths
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """What analyze wrote: the table rows (COLUMNS keys) and text, the files."""
+
+    rows: list
+    table: str
+    csv: Path
+    markdown: Path
+    figures: list
+
+
+def analyze(bag: Path, output: Path) -> Analysis:
+    """Read ``bag``, write the table (CSV, Markdown) and the figures into ``output``."""
+    rec = read_recording(bag)
+    output.mkdir(parents=True, exist_ok=True)
+    rows = table_rows(rec)
+    table = markdown_table(rows)
+    write_csv(rows, output / 'comparison.csv')
+    (output / 'comparison.md').write_text(table + '\n')
+    return Analysis(rows, table, output / 'comparison.csv', output / 'comparison.md',
+                    make_figures(rec, output))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog='analyze_bag', description=__doc__.split('\n\n')[0])
+    parser.add_argument('bag', type=Path, help='rosbag2 folder')
+    parser.add_argument('--output', type=Path, help='output folder (default: <bag>/../analysis)')
+    args = parser.parse_args(argv)
+    output = args.output or args.bag.resolve().parent / 'analysis'
+    try:
+        result = analyze(args.bag, output)
+    except ANALYSIS_ERRORS as err:
+        print(f'analyze_bag: {args.bag}: {err}', file=sys.stderr)
+        return 1
+    print(result.table)
+    print(f'table: {result.csv}, {result.markdown}')
+    print('figures: ' + ', '.join(str(p) for p in result.figures))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,186 @@
+"""bag_recorder: record topics to a rosbag2 bag (mcap) on machines without rosbag2.
+
+Subscribes to every topic it discovers (or the ``topics`` parameter's), re-discovering
+every ``discovery_period`` s, including service event topics
+(``/<service>/_service_event``) of introspected services. Messages are written as they
+arrived, still serialized (raw subscriptions), stamped with their receive time, on
+connections that carry the type's definition (bag_io) and the publishers' offered QoS
+profiles (so ``ros2 bag play`` can latch what was latched). A topic whose publishers
+all offer transient_local is subscribed transient_local, so the message a latched
+publisher sent before the recorder joined is recorded too.
+
+SIGINT or SIGTERM ends the recording: what the middleware already received is taken
+and written, then the bag is closed (metadata.yaml written) and the process exits 0.
+"""
+
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+import threading
+import time
+from functools import partial
+
+import rclpy
+from rclpy.duration import Duration
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness,
+                                QosReliability, QosTime)
+from rosbags.rosbag2 import WriterError
+
+from ffsr_nodes import bag_io
+from ffsr_nodes.parameters import Param
+
+# After the stop signal: take what is still queued for at most this long, s.
+DRAIN_TIMEOUT = 2.0
+
+
+def message_class(msgtype: str):
+    """The Python class of ``pkg/msg/Type`` or ``pkg/srv/Service_Event``."""
+    pkg, kind, name = msgtype.split('/')
+    return getattr(importlib.import_module(f'{pkg}.{kind}'), name)
+
+
+def _qos_time(duration: Duration) -> QosTime:
+    sec, nsec = divmod(duration.nanoseconds, 10**9)
+    return QosTime(sec, nsec)
+
+
+def offered_qos(profile: QoSProfile) -> Qos:
+    """An rclpy QoS profile as rosbags writes it into the bag's metadata."""
+    return Qos(QosHistory[profile.history.name], profile.depth,
+               QosReliability[profile.reliability.name], QosDurability[profile.durability.name],
+               _qos_time(profile.deadline), _qos_time(profile.lifespan),
+               QosLiveliness[profile.liveliness.name],
+               _qos_time(profile.liveliness_lease_duration),
+               profile.avoid_ros_namespace_conventions)
+
+
+def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
+    """What to subscribe with to match every publisher (as rosbag2 adapts to offers):
+    reliable / transient_local only if all publishers offer it. KeepAll: a burst
+    faster than the recorder takes messages must not overwrite unread ones."""
+    reliable = all(p.reliability == ReliabilityPolicy.RELIABLE for p in offered)
+    latched = all(p.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in offered)
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_ALL,
+        reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+class BagRecorder(Node):
+    """Records discovered topics into one bag; ``close()`` finishes the bag."""
+
+    # All read-only: a recording's destination and scope do not change while it runs.
+    PARAMS = [
+        Param('output', '', 'Bag folder to create (must not exist); empty: '
+              'rosbag2_<YYYY_MM_DD-HH_MM_SS> in the working directory, as ros2 bag record.',
+              read_only=True),
+        # Declared without a value (rclpy cannot type an empty list default).
+        Param('topics', Parameter.Type.STRING_ARRAY,
+              'Topics to record; unset or empty: every topic discovered.', read_only=True),
+        Param('discovery_period', 0.5, 'Period of the search for new topics, s.',
+              range=(0.05, 10.0), read_only=True),
+    ]
+
+    def __init__(self):
+        super().__init__('bag_recorder')
+        for p in self.PARAMS:
+            self.declare_parameter(p.name, p.default, p.descriptor())
+        self.path = self.get_parameter('output').value or \
+            time.strftime('rosbag2_%Y_%m_%d-%H_%M_%S')
+        self.wanted = set(self.get_parameter_or('topics', Parameter('topics', value=[])).value)
+        self.writer = bag_io.open_writer(self.path)
+        self.count = 0
+        self.recorded: dict[str, object] = {}  # topic -> subscription
+        self.skipped: set[str] = set()
+        self.get_logger().info(f'recording to {self.path}')
+        self.discover()
+        self.timer = self.create_timer(self.get_parameter('discovery_period').value,
+                                       self.discover)
+
+    def discover(self) -> None:
+        """Subscribe to the topics that appeared since the last call."""
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self.recorded or topic in self.skipped or \
+                    (self.wanted and topic not in self.wanted):
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if publishers:
+                self.record(topic, types, [p.qos_profile for p in publishers])
+
+    def record(self, topic: str, types: list[str], offered: list[QoSProfile]) -> None:
+        """Add ``topic`` to the bag (its first type, the publishers' offered QoS) and
+        subscribe to it; a type without installed definition is skipped, with a warning."""
+        if len(types) > 1:
+            self.get_logger().warning(f'{topic} has several types {types}; recording {types[0]}')
+        try:
+            cls = message_class(types[0])
+            connection = bag_io.add_connection(self.writer, topic, types[0],
+                                               [offered_qos(p) for p in offered])
+        except (bag_io.DefinitionError, ImportError, AttributeError) as err:
+            self.get_logger().warning(f'not recording {topic}: {err}')
+            self.skipped.add(topic)
+            return
+        qos = subscription_qos(offered)
+        self.recorded[topic] = self.create_subscription(
+            cls, topic, partial(self.write, connection), qos, raw=True)
+        self.get_logger().info(f'recording {topic} [{types[0]}] '
+                               f'{qos.reliability.name.lower()}, {qos.durability.name.lower()}')
+
+    def write(self, connection, data: bytes, info: dict) -> None:
+        """Write one serialized message, stamped with its receive time (ns)."""
+        stamp = info.get('received_timestamp') or self.get_clock().now().nanoseconds
+        self.writer.write(connection, stamp, data)
+        self.count += 1
+
+    def drain(self, executor) -> None:
+        """Take and write what the middleware already holds (after the stop signal):
+        spin until a few waits in a row bring no message, for DRAIN_TIMEOUT at most."""
+        self.timer.cancel()
+        deadline = time.monotonic() + DRAIN_TIMEOUT
+        idle = 0
+        while idle < 3 and time.monotonic() < deadline:
+            before = self.count
+            executor.spin_once(timeout_sec=0.05)
+            idle = idle + 1 if self.count == before else 0
+
+    def close(self) -> None:
+        """Finish the bag: storage index and metadata.yaml."""
+        self.writer.close()
+        self.get_logger().info(
+            f'wrote {self.count} messages on {len(self.recorded)} topics to {self.path}')
+
+
+def main(args=None) -> int:
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = threading.Event()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: stop.set())
+    try:
+        node = BagRecorder()
+    except (WriterError, OSError) as err:
+        rclpy.logging.get_logger('bag_recorder').error(f'cannot record: {err}')
+        rclpy.try_shutdown()
+        return 1
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=0.1)
+        node.drain(executor)
+    finally:
+        node.close()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

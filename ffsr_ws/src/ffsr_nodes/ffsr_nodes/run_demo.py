@@ -1,0 +1,382 @@
+"""run_demo: the main job. The whole suite on one scenario, then the comparison.
+
+    run_demo [--output DIR] [--scenario NAME_OR_YAML] [--time-scale X] [--keep-going]
+
+1. Starts obstacle_input, map_server, planner, simulator (parameters: the installed
+   config/ffsr_params.yaml, as the launch file, then ``<run>/run_params.yaml`` with
+   the scenario and time scale) and bag_recorder, each its own process from its
+   installed executable, on a ROS domain of their own with discovery on this machine
+   only (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); their output goes to
+   ``<run>/logs/<name>.log``.
+2. Waits for the planning service, the maps and the recorder's subscriptions, then
+   calls /ffsr/plan_path for every planner of ffsr_core.PLANNERS and both inverse
+   kinematics pairings (A1->B1, A2->B2: the scenario's start and goal, IK branches 1
+   and 2); the simulator executes each plan (``--time-scale`` times faster than real
+   time) and the run waits for its final disturbance message before the next call.
+3. Stops every process (SIGINT, then SIGKILL after a timeout), analyses the bag
+   (analyze_bag: table and figures) and prints the table and where everything is.
+
+The run folder is ``DIR/<YYYYmmdd-HHMMSS>/`` (DIR: $FFSR_OUTPUT_DIR, else ./output),
+with ``DIR/latest`` pointing at it. A node that exits early, a service or map that
+never appears, or a plan that does not finish in time ends the run with a message
+and exit code 1 (``--keep-going``: a plan that times out is reported and the run goes
+on; the exit code is still 1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+import yaml
+from ament_index_python.packages import (PackageNotFoundError, get_package_prefix,
+                                        get_package_share_directory)
+from ffsr_msgs.msg import BaseDisturbance, MapInfo, PlanEndpoint
+from ffsr_msgs.srv import PlanPath
+from rclpy.node import Node
+from rosbags.rosbag2 import Reader
+
+from ffsr_core.planning.interface import PLANNERS
+from ffsr_core.planning.status import PlanStatus
+from ffsr_core.report import BRANCH_PAIRINGS
+from ffsr_nodes import analyze_bag, qos
+from ffsr_nodes.conversions import to_seconds
+
+NODES = ('obstacle_input', 'map_server', 'planner', 'simulator')
+RECORDER = 'bag_recorder'
+PARAMS_FILE = 'ffsr_params.yaml'   # installed in share/ffsr_nodes/config
+# A domain id range of its own (the tests take 101..199); Fast DDS allows up to 232.
+DOMAIN_IDS = range(200, 233)
+STARTUP_TIMEOUT = 60.0     # s for the nodes, the planning service and the recorder
+MAP_TIMEOUT = 120.0        # s for the map server's first maps
+PLAN_TIMEOUT = 120.0       # s per planning call
+EXECUTION_MARGIN = 20.0    # s beyond a trajectory's duration / time scale
+STOP_TIMEOUT = 10.0        # s between SIGINT and SIGKILL
+STEP = 0.05                # s per spin while waiting
+# Topics the recorder must have joined before the first call (all but the latched).
+RECORDED_FIRST = (qos.PLAN, analyze_bag.PLAN_EVENTS, qos.BASE_DISTURBANCE, qos.JOINT_STATES,
+                  qos.BASE_ODOM)
+
+
+class DemoError(RuntimeError):
+    """Ends the run: the message says what failed and where to look."""
+
+
+class Progress:
+    """Progress lines, with the time since the run started."""
+
+    def __init__(self):
+        self.t0 = time.monotonic()
+
+    def __call__(self, text: str) -> None:
+        print(f'[{time.monotonic() - self.t0:6.1f} s] {text}', flush=True)
+
+
+class Process:
+    """One started executable; stdout and stderr go to ``log``."""
+
+    def __init__(self, name: str, argv: list[str], env: dict, log: Path):
+        self.name, self.log = name, log
+        with open(log, 'wb') as out:
+            self.popen = subprocess.Popen(argv, stdin=subprocess.DEVNULL, stdout=out,
+                                          stderr=subprocess.STDOUT, env=env,
+                                          start_new_session=True)
+
+    def check(self) -> None:
+        """Raise DemoError if the process has exited."""
+        code = self.popen.poll()
+        if code is not None:
+            tail = '\n'.join(self.log.read_text(errors='replace').splitlines()[-15:])
+            raise DemoError(f'{self.name} exited early with code {code}; its log '
+                            f'{self.log} ends with:\n{tail}')
+
+    def interrupt(self) -> None:
+        if self.popen.poll() is None:
+            self.popen.send_signal(signal.SIGINT)
+
+    def finish(self, deadline: float) -> int:
+        """Wait until ``deadline`` (monotonic s), then kill; the exit code."""
+        try:
+            return self.popen.wait(timeout=max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            self.popen.kill()
+            return self.popen.wait()
+
+
+class DemoClient(Node):
+    """The run's own node: calls the planning service, collects the final disturbances."""
+
+    def __init__(self, progress: Progress):
+        super().__init__('run_demo')
+        self.progress = progress
+        self.client = self.create_client(PlanPath, qos.PLAN_PATH)
+        self.map_info = None
+        self.finals: dict[str, BaseDisturbance] = {}
+        self.create_subscription(MapInfo, qos.MAP_INFO, self._on_map_info, qos.LATCHED)
+        self.create_subscription(BaseDisturbance, qos.BASE_DISTURBANCE, self._on_disturbance,
+                                 qos.DISTURBANCE)
+
+    def _on_map_info(self, msg: MapInfo) -> None:
+        self.map_info = msg
+
+    def _on_disturbance(self, msg: BaseDisturbance) -> None:
+        if msg.complete and msg.plan_id not in self.finals:
+            self.finals[msg.plan_id] = msg
+            self.progress(
+                f'executed {msg.plan_id} ({msg.elapsed:.1f} s): attitude change peak '
+                f'{msg.peak_attitude_change:.4f} rad, final {msg.final_attitude_change:+.4f} '
+                f'rad, base displacement peak {msg.peak_base_displacement:.4f} m'
+                + (f', COLLIDED with {", ".join(msg.collided_obstacles)}' if msg.collided else ''))
+
+    def recording(self) -> bool:
+        """Whether the bag recorder subscribes to every topic of RECORDED_FIRST."""
+        return all(any(info.node_name == RECORDER
+                       for info in self.get_subscriptions_info_by_topic(topic))
+                   for topic in RECORDED_FIRST)
+
+    @staticmethod
+    def request(planner: str, start_branch: int, goal_branch: int) -> PlanPath.Request:
+        """The scenario's own start and goal with the given IK branches."""
+        return PlanPath.Request(
+            start=PlanEndpoint(kind=PlanEndpoint.SCENARIO, branch=start_branch),
+            goal=PlanEndpoint(kind=PlanEndpoint.SCENARIO, branch=goal_branch), planner=planner)
+
+
+class Demo:
+    """One run: its folder, processes, client node and outcome."""
+
+    def __init__(self, args):
+        self.args = args
+        self.progress = Progress()
+        self.dir = run_folder(args.output)
+        self.bag = self.dir / 'bag'
+        (self.dir / 'logs').mkdir()
+        self.domain_id = random.choice(DOMAIN_IDS)
+        # This process joins the same domain (rclpy.init) and discovery range.
+        os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+        os.environ.pop('ROS_LOCALHOST_ONLY', None)
+        self.env = dict(os.environ, ROS_DOMAIN_ID=str(self.domain_id), PYTHONUNBUFFERED='1',
+                        ROS_LOG_DIR=str(self.dir / 'logs' / 'ros'), MPLBACKEND='Agg')
+        self.processes: list[Process] = []
+        self.node: DemoClient | None = None
+        self.failures: list[str] = []
+
+    # ------------------------------------------------------------------ helpers
+    def wait_until(self, predicate, timeout: float, what: str) -> None:
+        """Spin the client until ``predicate()``; DemoError after ``timeout`` s or as soon
+        as a process exits."""
+        deadline = time.monotonic() + timeout
+        while not predicate():
+            for proc in self.processes:
+                proc.check()
+            if time.monotonic() > deadline:
+                raise DemoError(f'{what} did not happen within {timeout:g} s; the logs are in '
+                                f'{self.dir / "logs"}')
+            rclpy.spin_once(self.node, timeout_sec=STEP)
+
+    def start(self, name: str, *ros_args: str) -> None:
+        """Start an installed executable of ffsr_nodes (what ``ros2 run`` starts)."""
+        try:
+            exe = Path(get_package_prefix('ffsr_nodes'), 'lib', 'ffsr_nodes', name)
+        except PackageNotFoundError:
+            raise DemoError('ffsr_nodes is not installed: run scripts/setup.sh and source '
+                            'scripts/env.sh') from None
+        self.processes.append(Process(name, [str(exe), '--ros-args', *ros_args], self.env,
+                                      self.dir / 'logs' / f'{name}.log'))
+
+    def parameter_files(self) -> list[str]:
+        """--params-file arguments: the suite's installed file (as the launch file uses
+        it), then this run's overrides (a node's section in a file beats ``-p``)."""
+        overrides = self.dir / 'run_params.yaml'
+        overrides.write_text(yaml.safe_dump({
+            '/**': {'ros__parameters': {'scenario': self.args.scenario}},
+            'simulator': {'ros__parameters': {'time_scale': self.args.time_scale}}}))
+        suite = Path(get_package_share_directory('ffsr_nodes'), 'config', PARAMS_FILE)
+        return ['--params-file', str(suite), '--params-file', str(overrides)]
+
+    # -------------------------------------------------------------------- steps
+    def launch(self) -> None:
+        """Start the processes; wait for the graph, the service, the recorder, the maps."""
+        self.progress(f'run folder {self.dir}; ROS_DOMAIN_ID={self.domain_id}, discovery on '
+                      'localhost only')
+        self.start(RECORDER, '-p', f'output:={self.bag}')
+        params = self.parameter_files()
+        for name in NODES:
+            self.start(name, *params)
+        self.progress(f'started {RECORDER} and {", ".join(NODES)}')
+        rclpy.init(domain_id=self.domain_id)
+        self.node = DemoClient(self.progress)
+        self.wait_until(lambda: set(NODES) | {RECORDER} <= set(self.node.get_node_names()),
+                        STARTUP_TIMEOUT, 'the five nodes joining the ROS graph')
+        self.wait_until(self.node.client.service_is_ready, STARTUP_TIMEOUT,
+                        f'the planning service {qos.PLAN_PATH} appearing')
+        self.wait_until(self.node.recording, STARTUP_TIMEOUT,
+                        f'the bag recorder subscribing to {", ".join(RECORDED_FIRST)}')
+        self.progress(f'nodes up, {qos.PLAN_PATH} ready, recording to {self.bag}; waiting '
+                      'for the maps')
+        self.wait_until(lambda: self.node.map_info is not None, MAP_TIMEOUT,
+                        f'the first maps on {qos.MAP_INFO}')
+        info = self.node.map_info
+        self.progress(f'maps #{info.map_id} of robot {info.robot}: {info.factor}/'
+                      f'{info.scalar}, {info.obstructed_cells} obstructed cells, built in '
+                      f'{info.build_time:.2f} s')
+
+    def call(self, request: PlanPath.Request):
+        """One planning call; a NO_MAP answer (the planner is still taking the maps in)
+        is retried. Returns the response, or None after PLAN_TIMEOUT."""
+        deadline = time.monotonic() + PLAN_TIMEOUT
+        while True:
+            future = self.node.client.call_async(request)
+            try:
+                self.wait_until(future.done, deadline - time.monotonic(), 'a planning answer')
+            except DemoError:
+                for proc in self.processes:
+                    proc.check()
+                return None
+            response = future.result()
+            if response.error_code != PlanStatus.NO_MAP or time.monotonic() > deadline:
+                return response
+            time.sleep(0.5)
+
+    def plan_all(self) -> None:
+        """Every planner on both pairings, one after the other: each successful plan is
+        executed before the next call (the latched /ffsr/plan keeps only the last plan,
+        so plans published in a burst would not all reach the simulator)."""
+        total = len(PLANNERS) * len(BRANCH_PAIRINGS)
+        for n, (planner, (start, goal)) in enumerate(
+                ((p, b) for p in PLANNERS for b in BRANCH_PAIRINGS), 1):
+            label = f'plan {n}/{total} {planner} {analyze_bag.branch_label(start, goal)}'
+            response = self.call(DemoClient.request(planner, start, goal))
+            if response is None:
+                self.fail(f'{label}: no answer within {PLAN_TIMEOUT:g} s')
+                continue
+            took = to_seconds(response.planning_time)
+            if response.error_code != PlanStatus.NONE:
+                self.progress(f'{label}: {analyze_bag.status_name(response.error_code)} after '
+                              f'{took:.2f} s: {response.error_msg}')
+                continue
+            duration = to_seconds(response.trajectory.points[-1].time_from_start)
+            self.progress(f'{label}: planned in {took:.2f} s, {response.plan_id}, trajectory '
+                          f'{duration:.1f} s')
+            self.await_execution(response.plan_id, duration)
+
+    def await_execution(self, plan_id: str, duration: float) -> None:
+        """Wait for the simulator's final disturbance message of ``plan_id``."""
+        timeout = duration / self.args.time_scale + EXECUTION_MARGIN
+        try:
+            self.wait_until(lambda: plan_id in self.node.finals, timeout,
+                            f'the execution of {plan_id}')
+        except DemoError:
+            for proc in self.processes:
+                proc.check()
+            self.fail(f'{plan_id} was not executed within {timeout:.0f} s')
+
+    def fail(self, text: str) -> None:
+        """A plan that failed to run: fatal unless --keep-going."""
+        if not self.args.keep_going:
+            raise DemoError(text)
+        self.failures.append(text)
+        self.progress(f'FAILED: {text} (going on: --keep-going)')
+
+    def stop(self) -> None:
+        """SIGINT to every process, SIGKILL to those still running after STOP_TIMEOUT."""
+        if self.node is not None:
+            self.node.destroy_node()
+            self.node = None
+            rclpy.try_shutdown()
+        for proc in self.processes:
+            proc.interrupt()
+        deadline = time.monotonic() + STOP_TIMEOUT
+        codes = {proc.name: proc.finish(deadline) for proc in self.processes}
+        self.processes = []
+        if codes:
+            self.progress('stopped ' + ', '.join(f'{n} ({c})' for n, c in codes.items()))
+        if codes.get(RECORDER, 0) != 0:
+            raise DemoError(f'{RECORDER} exited with code {codes[RECORDER]}; see '
+                            f'{self.dir / "logs" / RECORDER}.log')
+
+    def report(self) -> None:
+        """Analyse the bag; print the table and where the bag, figures and logs are."""
+        self.progress('analysing the bag')
+        with Reader(self.bag) as reader:
+            summary = f'{len(reader.connections)} topics, {reader.message_count} messages'
+        try:
+            result = analyze_bag.analyze(self.bag, self.dir / 'analysis')
+        except analyze_bag.ANALYSIS_ERRORS as err:
+            raise DemoError(f'the analysis of {self.bag} failed: {err}') from None
+        print()
+        print(result.table)
+        print()
+        print(f'bag:     {self.bag} ({summary})')
+        print(f'table:   {result.csv}, {result.markdown}')
+        print(f'figures: {self.dir / "analysis"}/ ({", ".join(p.name for p in result.figures)})')
+        print(f'logs:    {self.dir / "logs"}/')
+        print(f'latest:  {self.dir.parent / "latest"} -> {self.dir.name}')
+
+    def run(self) -> int:
+        try:
+            self.launch()
+            self.plan_all()
+        finally:
+            self.stop()
+        self.report()
+        self.progress('done' if not self.failures else
+                      f'done, with {len(self.failures)} failures: ' + '; '.join(self.failures))
+        return 1 if self.failures else 0
+
+
+def run_folder(root: Path) -> Path:
+    """A new ``root/<YYYYmmdd-HHMMSS>`` folder, with ``root/latest`` pointing at it."""
+    root.mkdir(parents=True, exist_ok=True)
+    stamp = time.strftime('%Y%m%d-%H%M%S')
+    folder, n = root / stamp, 1
+    while folder.exists():
+        n += 1
+        folder = root / f'{stamp}-{n}'
+    folder.mkdir()
+    latest = root / 'latest'
+    tmp = root / f'.latest-{os.getpid()}'
+    tmp.symlink_to(folder.name)
+    tmp.replace(latest)
+    return folder
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog='run_demo', description=__doc__.split('\n\n')[0])
+    parser.add_argument('--output', type=Path,
+                        default=Path(os.environ.get('FFSR_OUTPUT_DIR', 'output')),
+                        help='output root (default: $FFSR_OUTPUT_DIR or ./output)')
+    parser.add_argument('--scenario', default='default',
+                        help='scenario: shipped name or YAML path (default: %(default)s)')
+    # 5: the ten trajectories (~45 s in all) take ~9 s, and each is sampled some 40
+    # times; at 20 the simulator's steps grow long and leave ~7 samples per trajectory.
+    parser.add_argument('--time-scale', type=float, default=5.0,
+                        help='simulator speed-up over real time (default: %(default)g)')
+    parser.add_argument('--keep-going', action='store_true',
+                        help='report a plan that times out and go on (exit code still 1)')
+    args = parser.parse_args(argv)
+    signal.signal(signal.SIGTERM, _interrupt)
+    demo = Demo(args)
+    try:
+        return demo.run()
+    except DemoError as err:
+        print(f'run_demo: FAILED: {err}', file=sys.stderr, flush=True)
+    except KeyboardInterrupt:
+        print('run_demo: interrupted; processes stopped', file=sys.stderr, flush=True)
+    print(f'run_demo: logs in {demo.dir / "logs"}', file=sys.stderr)
+    return 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

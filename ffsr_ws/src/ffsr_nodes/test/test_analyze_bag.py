@@ -1,0 +1,211 @@
+"""analyze_bag on a bag of known messages: its table repeats the published numbers.
+
+The bag is written here as the bag recorder writes one (bag_io), from rclpy messages
+serialized by rosbags (rclpy's serialize_message pads some messages with trailing
+bytes that DDS does not send and rosbags refuses): the map server's layers and map
+info for the default scenario on a coarse grid (conversions, the same code the map
+server uses), two plans with their planning service events plus one failed call, and
+the simulator's steps while each plan runs (joint state, odometry and disturbance).
+"""
+
+import csv
+import math
+import subprocess
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from rosbags.typesys.base import Nodetype
+from service_msgs.msg import ServiceEventInfo
+from std_msgs.msg import Header
+
+from ffsr_core import build_maps, load_scenario
+from ffsr_core.planning.trajectory import Trajectory
+from ffsr_msgs.msg import BaseDisturbance, PathMetrics, Plan
+from ffsr_msgs.srv import PlanPath, PlanPath_Event
+from ffsr_nodes import analyze_bag, bag_io, conversions, qos
+from ros_processes import find_executable
+
+START = 1_700_000_000 * 10**9   # receive time of the first message, ns
+STEPS = 40                      # simulator samples per plan
+ELAPSED = 0.2                   # trajectory seconds per simulator step (a time scale of 4)
+# (plan_id, planner, branches, start q, goal q, metrics, planning time s, final disturbance)
+PLANS = [
+    ('plan-1', 'shortest', (1, 1), (0.4, 0.5), (2.6, 5.9),
+     PathMetrics(eva=0.31, joint_length=2.84, cartesian_length=3.37, min_clearance=0.12,
+                 peak_attitude_change=0.0412, final_attitude_change=-0.0131,
+                 total_attitude_variation=0.07, peak_base_displacement=0.0563,
+                 comprehensive_score=0.4),
+     0.125, dict(peak_attitude_change=0.0415, final_attitude_change=-0.0129,
+                 peak_base_displacement=0.0571, collided=False)),
+    ('plan-2', 'hybrid_optimal', (2, 2), (2.2, 4.0), (0.9, 2.1),
+     PathMetrics(eva=0.22, joint_length=3.51, cartesian_length=4.02, min_clearance=0.2,
+                 peak_attitude_change=0.0217, final_attitude_change=0.0048,
+                 total_attitude_variation=0.03, peak_base_displacement=0.0405,
+                 comprehensive_score=0.3),
+     0.875, dict(peak_attitude_change=0.0222, final_attitude_change=0.0051,
+                 peak_base_displacement=0.0399, collided=True)),
+]
+FAILED = ('liu_apf', (1, 1), PlanPath.Response.LOCAL_MINIMUM, 0.5)
+
+
+def to_rosbags(store, typename: str, msg):
+    """The rosbags message of ``store`` equal to the rclpy message ``msg``."""
+    def value(desc, v):
+        kind, detail = desc
+        if kind == Nodetype.NAME:
+            return to_rosbags(store, detail, v)
+        if kind == Nodetype.BASE:
+            return v
+        (item_kind, item), _ = detail
+        if item_kind == Nodetype.BASE and item[0] != 'string':
+            return np.asarray(v, dtype={'byte': 'uint8', 'char': 'uint8'}.get(item[0], item[0]))
+        return [value((item_kind, item), x) for x in v]
+    _, fields = store.fielddefs[typename]
+    return store.types[typename](**{name: value(desc, getattr(msg, name))
+                                    for name, desc in fields})
+
+
+def type_name(msg) -> str:
+    """pkg/msg/Type (or pkg/srv/Type) of an rclpy message."""
+    return '/'.join(type(msg).__module__.split('.')[:2] + [type(msg).__name__])
+
+
+def stamp(ns: int) -> Time:
+    return Time(sec=ns // 10**9, nanosec=ns % 10**9)
+
+
+def response_event(response, sequence: int, ns: int) -> PlanPath_Event:
+    info = ServiceEventInfo(event_type=ServiceEventInfo.RESPONSE_SENT, stamp=stamp(ns),
+                            sequence_number=sequence)
+    return PlanPath_Event(info=info, response=[response])
+
+
+def plan_messages(plan_id, planner, branches, q0, q1, metrics, planning_time):
+    """(Plan, PlanPath response) of one successful plan: a straight joint path."""
+    path = np.linspace(q0, q1, 25)
+    trajectory = conversions.trajectory_msg(Trajectory(
+        np.linspace(0.0, 6.0, len(path)), path, np.zeros_like(path), np.zeros_like(path)))
+    fields = dict(plan_id=plan_id, planner=planner, start_branch=branches[0],
+                  goal_branch=branches[1], trajectory=trajectory, metrics=metrics,
+                  planning_time=conversions.duration_msg(planning_time))
+    return Plan(**fields), PlanPath.Response(error_code=0, **fields)
+
+
+@pytest.fixture(scope='module')
+def recorded(tmp_path_factory):
+    """Write the bag; return (bag path, {topic: [(time ns, message)]})."""
+    scenario = load_scenario().with_grid(resolution=0.05)
+    maps = build_maps(scenario)
+    header = Header(stamp=stamp(START), frame_id=conversions.layer_frame_id(1))
+    layers = conversions.occupancy_grid_msgs(maps, header)
+    messages = {qos.MAP_LAYERS[kind]: [(START, msg)] for kind, msg in layers.items()}
+    messages[qos.MAP_INFO] = [(START, conversions.map_info_msg(maps, 1, 'ffsr_default', header))]
+    for topic in (qos.PLAN, analyze_bag.PLAN_EVENTS, qos.BASE_DISTURBANCE, qos.JOINT_STATES,
+                  qos.BASE_ODOM):
+        messages[topic] = []
+    ns = START + 10**9
+    sequence = 0
+    for i, (plan_id, planner, branches, q0, q1, metrics, ptime, final) in enumerate(PLANS):
+        if i == 1:   # a failed call between the two plans
+            sequence += 1
+            failed = PlanPath.Response(planner=FAILED[0], start_branch=FAILED[1][0],
+                                       goal_branch=FAILED[1][1], error_code=FAILED[2],
+                                       planning_time=conversions.duration_msg(FAILED[3]))
+            messages[analyze_bag.PLAN_EVENTS].append((ns, response_event(failed, sequence, ns)))
+        plan, response = plan_messages(plan_id, planner, branches, q0, q1, metrics, ptime)
+        sequence += 1
+        messages[analyze_bag.PLAN_EVENTS].append((ns, response_event(response, sequence, ns)))
+        messages[qos.PLAN].append((ns + 1000, plan))
+        # The simulator's steps: joint state, odometry and disturbance stamped alike.
+        for k, q in enumerate(np.linspace(q0, q1, STEPS)):
+            ns += 50_000_000
+            pose = (0.01 * k, -0.002 * k, (-1) ** i * 0.001 * k)
+            done = k == STEPS - 1
+            messages[qos.JOINT_STATES].append(
+                (ns, conversions.joint_state_msg(q, (0, 0), stamp(ns))))
+            messages[qos.BASE_ODOM].append(
+                (ns, conversions.odometry_msg(pose, (0, 0, 0), stamp(ns))))
+            messages[qos.BASE_DISTURBANCE].append((ns, BaseDisturbance(
+                header=Header(stamp=stamp(ns)), plan_id=plan_id, complete=done,
+                elapsed=ELAPSED * k, **(final if done else {}))))
+        ns += 10**9
+
+    bag = tmp_path_factory.mktemp('analysis') / 'bag'
+    writer = bag_io.open_writer(bag)
+    for topic, items in messages.items():
+        msgtype = type_name(items[0][1])
+        store = bag_io.typestore(msgtype)
+        connection = bag_io.add_connection(writer, topic, msgtype, [])
+        for ns, msg in items:
+            writer.write(connection, ns,
+                         store.serialize_cdr(to_rosbags(store, msgtype, msg), msgtype))
+    writer.close()
+    return bag, messages
+
+
+@pytest.fixture(scope='module')
+def analysed(recorded, tmp_path_factory):
+    """Run the installed analyze_bag command; return (output folder, its stdout)."""
+    bag, _ = recorded
+    out = tmp_path_factory.mktemp('analysis_out')
+    done = subprocess.run([find_executable('ffsr_nodes', 'analyze_bag'), str(bag),
+                           '--output', str(out)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    return out, done.stdout
+
+
+def test_table_repeats_the_published_metrics_and_the_measured_disturbance(analysed):
+    out, stdout = analysed
+    with open(out / 'comparison.csv') as f:
+        rows = list(csv.DictReader(f))
+    assert [(r['planner'], r['branch'], r['status']) for r in rows] == [
+        ('shortest', 'A1->B1', 'NONE'), ('liu_apf', 'A1->B1', 'LOCAL_MINIMUM'),
+        ('hybrid_optimal', 'A2->B2', 'NONE')]
+    plans = {p[0]: p for p in PLANS}
+    for row in (rows[0], rows[2]):
+        _, _, _, _, _, metrics, ptime, final = plans[row['plan_id']]
+        for key in ('eva', 'joint_length', 'cartesian_length', 'min_clearance',
+                    'peak_attitude_change', 'final_attitude_change', 'peak_base_displacement'):
+            assert float(row[key]) == getattr(metrics, key), key
+        assert float(row['planning_time_ms']) == pytest.approx(1e3 * ptime, abs=1e-6)
+        for key in ('peak_attitude_change', 'final_attitude_change', 'peak_base_displacement'):
+            assert float(row[f'sim_{key}']) == final[key], key
+        assert row['sim_collided'] == ('yes' if final['collided'] else 'no')
+    failed = rows[1]
+    assert math.isnan(float(failed['eva'])) and failed['sim_collided'] == '-'
+    assert float(failed['planning_time_ms']) == pytest.approx(500.0)
+    # The printed table and the Markdown file are the same table.
+    table = (out / 'comparison.md').read_text().strip()
+    assert table in stdout
+    assert '| hybrid_optimal ' in table and '+0.0051' in table
+
+
+@pytest.mark.parametrize('name', ['coupling_map', 'obstruction_map', 'hybrid_map_paths',
+                                  'robot_snapshots', 'joint_angles', 'base_motion'])
+def test_figures_are_written(analysed, name):
+    out, stdout = analysed
+    figure = out / f'{name}.png'
+    assert figure.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert figure.stat().st_size > 20_000
+    assert str(figure) in stdout
+
+
+def test_measured_motion_follows_each_plan(recorded):
+    """The joint states between a plan's publication and its final message are its own."""
+    bag, messages = recorded
+    runs = analyze_bag.plan_runs(analyze_bag.read_recording(bag), 2)
+    assert [run.label for run in runs] == ['shortest A1->B1', 'hybrid_optimal A2->B2']
+    for run, (_, _, _, q0, q1, *_) in zip(runs, PLANS):
+        assert run.executed and len(run.t) == STEPS
+        np.testing.assert_allclose(run.q[[0, -1]], [q0, q1])
+        np.testing.assert_allclose(run.t, ELAPSED * np.arange(STEPS))
+        np.testing.assert_allclose(run.base[-1, :2], [0.01 * (STEPS - 1), -0.002 * (STEPS - 1)])
+
+
+def test_periodic_paths_break_at_the_seam():
+    lower, upper = np.array([0.0, 0.0]), np.array([math.pi, 2 * math.pi])
+    path = np.array([[1.0, 6.0], [1.1, 6.2], [1.2, 6.4], [1.3, 6.6]])
+    line = analyze_bag.figures.periodic_segments(path, lower, upper, (False, True))
+    assert np.isnan(line[2]).all() and len(line) == 5
+    np.testing.assert_allclose(line[3], [1.2, 6.4 - 2 * math.pi])

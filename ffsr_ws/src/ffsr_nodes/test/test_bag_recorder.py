@@ -1,0 +1,141 @@
+"""The bag recorder over real DDS, and the message definitions bags carry (bag_io).
+
+bag_publisher.py (another process) publishes a latched ObstacleArray before the
+recorder starts, then numbered std_msgs/Int32 and ffsr_msgs/BaseDisturbance messages
+and two calls of an introspected service; right after it reports that every message
+was acknowledged, the recorder is interrupted, and the bag must hold all of them.
+"""
+
+import json
+import os
+import signal
+from pathlib import Path
+
+import numpy as np
+import pytest
+from ament_index_python.packages import get_package_share_directory
+from rclpy.duration import Infinite
+from rclpy.qos import QoSProfile
+from rosbags.interfaces import QosDurability, QosTime
+from rosbags.rosbag2 import Reader
+
+from ffsr_nodes import bag_io
+from ffsr_nodes.bag_recorder import offered_qos
+
+HERE = Path(__file__).resolve().parent
+COUNT = 200
+CALLS = 2
+SUITE_TYPES = ['ffsr_msgs/msg/ObstacleArray', 'ffsr_msgs/msg/MapInfo', 'ffsr_msgs/msg/Plan',
+               'ffsr_msgs/msg/BaseDisturbance', 'ffsr_msgs/srv/PlanPath_Event',
+               'nav_msgs/msg/OccupancyGrid', 'nav_msgs/msg/Odometry',
+               'sensor_msgs/msg/JointState', 'visualization_msgs/msg/MarkerArray']
+
+
+def read_bag(path):
+    """{topic: [message, ...]} in bag order."""
+    messages = {}
+    with bag_io.open_reader(path) as reader:
+        for connection, _, raw in reader.messages():
+            messages.setdefault(connection.topic, []).append(
+                reader.deserialize(raw, connection.msgtype))
+    return messages
+
+
+@pytest.mark.parametrize('sig, topics', [
+    (signal.SIGINT, None),
+    (signal.SIGTERM, ['/test/numbers', '/test/latched']),
+], ids=['sigint-all-topics', 'sigterm-two-topics'])
+def test_every_message_published_before_the_signal_is_in_the_bag(ros_launcher, tmp_path,
+                                                                  sig, topics):
+    bag = tmp_path / 'bag'
+    publisher = ros_launcher.start_script(HERE / 'bag_publisher.py', '--count', str(COUNT),
+                                          '--calls', str(CALLS), '--lifetime', '90',
+                                          *(['--await', *topics] if topics else []))
+    publisher.wait_for_log(r'^READY', timeout=30)
+    params = {'output': str(bag), 'discovery_period': 0.2}
+    if topics:
+        params['topics'] = topics
+    recorder = ros_launcher.start_executable('ffsr_nodes', 'bag_recorder', params=params)
+    publisher.wait_for_log(rf'^PUBLISHED {COUNT}', timeout=60)
+    os.kill(recorder.pid, sig)
+    assert recorder.wait(timeout=20) == 0
+    assert 'Traceback' not in recorder.log_text()
+    assert (bag / 'metadata.yaml').is_file()
+
+    messages = read_bag(bag)
+    expected = {'/test/numbers', '/test/latched'} if topics else \
+        {'/test/numbers', '/test/latched', '/test/disturbance',
+         '/test/set_obstacles/_service_event'}
+    assert expected <= set(messages)
+    if topics:
+        assert set(messages) == expected
+    assert [m.data for m in messages['/test/numbers']] == list(range(COUNT))
+    # Published before the recorder existed: received through transient_local.
+    [latched] = messages['/test/latched']
+    assert latched.header.frame_id == 'world'
+    assert [o.id for o in latched.obstacles] == ['first', 'second']
+    assert [len(o.polygon.points) for o in latched.obstacles] == [3, 3]
+    if not topics:
+        disturbance = messages['/test/disturbance']
+        assert [(m.plan_id, m.elapsed) for m in disturbance] == \
+            [(f'p{i}', float(i)) for i in range(COUNT)]
+        assert [m.complete for m in disturbance] == [False] * (COUNT - 1) + [True]
+        events = messages['/test/set_obstacles/_service_event']
+        requests = [e.request[0].obstacles.obstacles[0].id for e in events if e.request]
+        responses = [e.response[0].message for e in events if e.response]
+        assert requests == responses == [f'call{i}' for i in range(CALLS)]
+
+    # The metadata ros2 bag info/play reads: counts, types, offered QoS.
+    with Reader(bag) as reader:
+        by_topic = {c.topic: c for c in reader.connections}
+        assert reader.message_count == sum(len(v) for v in messages.values())
+    assert by_topic['/test/numbers'].msgcount == COUNT
+    assert by_topic['/test/latched'].msgtype == 'ffsr_msgs/msg/ObstacleArray'
+    [offer] = by_topic['/test/latched'].ext.offered_qos_profiles
+    assert offer.durability == QosDurability.TRANSIENT_LOCAL
+
+
+def test_recorder_refuses_an_existing_bag_folder(ros_launcher, tmp_path):
+    recorder = ros_launcher.start_executable('ffsr_nodes', 'bag_recorder',
+                                             params={'output': str(tmp_path)})
+    assert recorder.wait(timeout=30) == 1
+    assert 'exists already' in recorder.log_text()
+    assert 'Traceback' not in recorder.log_text()
+
+
+@pytest.mark.parametrize('msgtype', SUITE_TYPES)
+def test_type_hashes_equal_the_installed_type_descriptions(msgtype):
+    """rosbags computes ROS 2's own RIHS01 hashes from the stored definitions."""
+    pkg, kind, name = msgtype.split('/')
+    description = Path(get_package_share_directory(pkg), kind,
+                       name.removesuffix('_Event') + '.json')
+    hashes = {h['type_name']: h['hash_string']
+              for h in json.loads(description.read_text())['type_hashes']}
+    definition = bag_io.message_definition(msgtype)
+    assert bag_io.type_hash(msgtype, definition) == hashes[msgtype]
+
+
+def test_a_service_event_topic_recorded_by_rosbag2_is_readable(tmp_path):
+    """ros2 bag record stores the raw .srv text as a service event's definition."""
+    msgtype = 'ffsr_msgs/srv/PlanPath_Event'
+    srv = Path(get_package_share_directory('ffsr_msgs'), 'srv', 'PlanPath.srv').read_text()
+    store = bag_io.typestore(msgtype)
+    event = store.types[msgtype](
+        info=store.types['service_msgs/msg/ServiceEventInfo'](
+            event_type=2, stamp=store.types['builtin_interfaces/msg/Time'](sec=1, nanosec=0),
+            client_gid=np.zeros(16, np.uint8), sequence_number=7),
+        request=[], response=[])
+    writer = bag_io.open_writer(tmp_path / 'bag')
+    connection = writer.add_connection(
+        '/ffsr/plan_path/_service_event', msgtype,
+        msgdef=f'{bag_io.SEPARATOR}SRV: ffsr_msgs/srv/PlanPath\n{srv}',
+        rihs01=bag_io.type_hash(msgtype, bag_io.message_definition(msgtype)))
+    writer.write(connection, 5, store.serialize_cdr(event, msgtype))
+    writer.close()
+    [decoded] = read_bag(tmp_path / 'bag')['/ffsr/plan_path/_service_event']
+    assert (decoded.info.event_type, decoded.info.sequence_number) == (2, 7)
+
+
+def test_offered_qos_keeps_infinite_durations_as_rosbag2_writes_them():
+    qos = offered_qos(QoSProfile(depth=1, deadline=Infinite, lifespan=Infinite))
+    assert qos.deadline == qos.lifespan == QosTime(9223372036, 854775807)

@@ -1,0 +1,77 @@
+"""The main job (run_demo) end to end, and its failure path.
+
+The full run starts the four nodes and the bag recorder, plans with every planner on
+both pairings, lets the simulator execute each plan and analyses the bag: about 20 s
+here. Its table must carry what the simulator reported during the run.
+"""
+
+import csv
+import re
+from pathlib import Path
+
+from ffsr_core.planning.interface import PLANNERS
+from ffsr_nodes import bag_io, qos
+from ffsr_nodes.analyze_bag import PLAN_EVENTS
+
+FIGURES = ['coupling_map', 'obstruction_map', 'hybrid_map_paths', 'robot_snapshots',
+           'joint_angles', 'base_motion']
+# run_demo's progress line for each final disturbance message.
+EXECUTED = re.compile(r'executed (\S+) \(.*\): attitude change peak (\S+) rad, final (\S+) '
+                      r'rad, base displacement peak (\S+) m')
+
+
+def processes_mentioning(text: str) -> list[str]:
+    """Command lines of running processes that contain ``text``."""
+    found = []
+    for cmdline in Path('/proc').glob('[0-9]*/cmdline'):
+        try:
+            args = cmdline.read_bytes().replace(b'\0', b' ').decode(errors='replace')
+        except OSError:
+            continue
+        if text in args:
+            found.append(args)
+    return found
+
+
+def test_main_job_runs_the_suite_and_reports(ros_launcher, tmp_path):
+    out = tmp_path / 'out'
+    demo = ros_launcher.start_executable('ffsr_nodes', 'run_demo', '--output', str(out),
+                                         '--time-scale', '20')
+    assert demo.wait(timeout=240) == 0
+    log = demo.log_text()
+    run = (out / 'latest').resolve()
+    assert run.parent == out and 'Traceback' not in log
+
+    with bag_io.open_reader(run / 'bag') as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    for topic in (*qos.MAP_LAYERS.values(), qos.MAP_INFO, qos.OBSTACLES, qos.PLAN,
+                  PLAN_EVENTS, qos.JOINT_STATES, qos.BASE_ODOM, qos.BASE_DISTURBANCE):
+        assert counts.get(topic, 0) > 0, topic
+
+    with open(run / 'analysis' / 'comparison.csv') as f:
+        rows = list(csv.DictReader(f))
+    assert sorted((r['planner'], r['branch']) for r in rows) == sorted(
+        (p, b) for p in PLANNERS for b in ('A1->B1', 'A2->B2'))
+    # What the simulator measured, as printed during the run, is in the table.
+    executed = {m[1]: m.groups()[1:] for m in EXECUTED.finditer(log)}
+    assert executed and set(executed) == {r['plan_id'] for r in rows if r['status'] == 'NONE'}
+    for row in rows:
+        if row['plan_id'] in executed:
+            assert tuple(f'{float(row[f"sim_{key}"]):{fmt}}' for key, fmt in (
+                ('peak_attitude_change', '.4f'), ('final_attitude_change', '+.4f'),
+                ('peak_base_displacement', '.4f'))) == executed[row['plan_id']]
+    assert (run / 'analysis' / 'comparison.md').read_text().strip() in log
+    for name in FIGURES:
+        assert (run / 'analysis' / f'{name}.png').stat().st_size > 20_000
+    assert not processes_mentioning(str(run))
+
+
+def test_a_node_that_cannot_start_ends_the_run_with_a_message(ros_launcher, tmp_path):
+    out = tmp_path / 'out'
+    demo = ros_launcher.start_executable('ffsr_nodes', 'run_demo', '--output', str(out),
+                                         '--scenario', str(tmp_path / 'no_such_scenario.yaml'))
+    assert demo.wait(timeout=90) == 1
+    log = demo.log_text()
+    assert re.search(r'run_demo: FAILED: \w+ exited early with code \d+', log)
+    assert 'Traceback' not in log
+    assert not processes_mentioning(str(out))
