@@ -11,12 +11,21 @@ string scalar
 float64 coupling_min
 float64 coupling_max
 float64 coupling_weight
+# Obstructed cells are forbidden (+inf in the hybrid layer), so this is +inf.
 float64 obstruction_weight
 float64 clearance_weight
+# Clearance (rad) at which the hybrid map's clearance term reaches 0.
+float64 clearance_range
 string base_mode
+# Obstruction sampling policy: "1", "4", "9" or "conservative".
 string samples_per_cell
+# Link bodies in the obstruction map: rectangle (their width) or segment.
+string link_geometry
 # Base pose at the start configuration (x, y, theta), m and rad.
 float64[3] base_pose
+# The configuration (rad) at which base_pose holds; with it base_pose fixes the
+# system CoM of the free-floating maps.
+float64[] reference_q
 # Per joint: lower bound, resolution (rad) and whether the axis wraps.
 float64[] joint_lower
 float64[] joint_upper
@@ -24,3 +33,5 @@ float64[] resolution
 bool[] periodic
 uint32 obstructed_cells
 float64 build_time
+# The obstacles (inertial frame "world", m) this build used.
+ffsr_msgs/Obstacle[] obstacles

@@ -1,0 +1,165 @@
+"""Declaring a node's parameters up front, with descriptors, validating changes, and
+running a node (``run``: the suite's main()).
+
+Each node lists its parameters as ``Param`` records; ``NodeParameters`` declares them
+all with a ParameterDescriptor (description, FloatingPointRange / IntegerRange for
+numbers, the allowed values of a string choice, read_only where a change cannot be
+honoured) and registers one on-set callback that rejects, with a reason, a string
+outside its choices, an array of the wrong length, or whatever the node's own
+``validate`` refuses (it sees the candidate values of every parameter). rclpy itself
+enforces the types, ranges and read_only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Optional
+
+import rclpy
+from ffsr_core import load_scenario
+from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
+                                SetParametersResult)
+from rclpy.executors import (ExternalShutdownException, MultiThreadedExecutor,
+                             SingleThreadedExecutor)
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    # The value, a Parameter.Type (declared without a value), or a function of the values
+    # of the parameters declared before it (e.g. a default taken from the scenario).
+    default: object
+    description: str
+    # Inclusive numeric range (from, to) of an integer or floating-point parameter.
+    range: Optional[tuple] = None
+    # Allowed values of a string parameter.
+    choices: tuple = ()
+    # Required length of an array parameter.
+    length: Optional[int] = None
+    read_only: bool = False
+
+    def descriptor(self, default=None) -> ParameterDescriptor:
+        """The descriptor; ``default``: the value declared when the default is computed."""
+        default = self.default if default is None else default
+        constraints = []
+        if self.choices:
+            constraints.append('one of: ' + ', '.join(self.choices))
+        if self.length is not None:
+            constraints.append(f'exactly {self.length} values')
+        d = ParameterDescriptor(name=self.name, description=self.description,
+                                additional_constraints='; '.join(constraints),
+                                read_only=self.read_only)
+        if self.range is not None:
+            lo, hi = self.range
+            if isinstance(default, bool) or not isinstance(default, (int, float)):
+                raise TypeError(f'parameter {self.name}: a range needs a number')
+            if isinstance(default, int):
+                d.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=1)]
+            else:
+                d.floating_point_range = [FloatingPointRange(
+                    from_value=float(lo), to_value=float(hi), step=0.0)]
+        return d
+
+    def problem(self, value) -> Optional[str]:
+        """Why ``value`` is not acceptable beyond type and range, or None."""
+        if self.choices and value not in self.choices:
+            return f'{self.name}={value!r} is not one of {", ".join(self.choices)}'
+        if self.length is not None and len(value) != self.length:
+            return f'{self.name} needs exactly {self.length} values, got {len(value)}'
+        return None
+
+
+Validator = Callable[[dict], Optional[str]]
+
+
+class NodeParameters:
+    """A node's declared parameters; ``values()`` is a name -> value snapshot.
+
+    validate(candidate) sees every parameter's value as it would be after the change
+    and returns a reason to reject it, or None. on_change(names) runs after a change
+    was accepted and applied.
+    """
+
+    def __init__(self, node, params: list[Param], validate: Optional[Validator] = None,
+                 on_change: Optional[Callable[[set], None]] = None):
+        self._node = node
+        self._params = {p.name: p for p in params}
+        self._validate = validate
+        declared = {}
+        for p in params:
+            default = p.default(declared) if callable(p.default) else p.default
+            declared[p.name] = node.declare_parameter(p.name, default, p.descriptor(default)).value
+        node.add_on_set_parameters_callback(self._on_set)
+        if on_change is not None:
+            node.add_post_set_parameters_callback(
+                lambda changed: on_change({p.name for p in changed}))
+
+    def values(self) -> dict:
+        return {name: self._node.get_parameter(name).value for name in self._params}
+
+    def __getitem__(self, name):
+        return self._node.get_parameter(name).value
+
+    def problem(self, candidate: Optional[dict] = None) -> Optional[str]:
+        """Why ``candidate`` (default: the current values) is not acceptable, or None."""
+        candidate = self.values() if candidate is None else candidate
+        for name, value in candidate.items():
+            reason = self._params[name].problem(value) if name in self._params else None
+            if reason:
+                return reason
+        return self._validate(candidate) if self._validate else None
+
+    def _on_set(self, changed) -> SetParametersResult:
+        candidate = self.values()
+        candidate.update({p.name: p.value for p in changed})
+        reason = self.problem(candidate)
+        if reason:
+            self._node.get_logger().error(f'parameter change rejected: {reason}')
+            return SetParametersResult(successful=False, reason=reason)
+        return SetParametersResult(successful=True)
+
+
+class ConfigError(Exception):
+    """A start-up configuration the node cannot run with (the message says why)."""
+
+
+def scenario_parameter(name: str):
+    """The scenario a 'scenario' parameter names; ConfigError if it cannot be loaded."""
+    try:
+        return load_scenario(name)
+    except (ValueError, OSError) as err:
+        raise ConfigError(err) from None
+
+
+def from_scenario(read: Callable):
+    """A Param default read from the scenario named by the 'scenario' parameter declared
+    before it: ``read(scenario)``."""
+    return lambda values: read(scenario_parameter(values['scenario']))
+
+
+def run(make_node: Callable, name: str, threads: int = 1, args=None) -> int:
+    """init, construct the node, spin until SIGINT / SIGTERM, shut down; the exit code.
+
+    threads > 1 spins a MultiThreadedExecutor. A ConfigError from the constructor is
+    logged as one line (exit code 2), never a traceback; so is an interrupt.
+    """
+    rclpy.init(args=args)
+    node = executor = None
+    code = 0
+    try:
+        node = make_node()
+        executor = MultiThreadedExecutor(threads) if threads > 1 else SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ConfigError as err:
+        rclpy.logging.get_logger(name).error(f'cannot start: {err}')
+        code = 2
+    finally:
+        if executor is not None:
+            executor.shutdown()
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

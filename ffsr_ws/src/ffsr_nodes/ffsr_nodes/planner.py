@@ -1,0 +1,194 @@
+"""Planner: the /ffsr/plan_path service (ffsr_msgs/srv/PlanPath) on the map server's maps.
+
+Plans on exactly what the map server published: the three latched OccupancyGrid layers
+and MapInfo of one map_id are turned back into ffsr_core CSpaceMaps
+(conversions.maps_from_msgs). Until a complete set has arrived every call is answered
+NO_MAP. The robot is the scenario's, or MapInfo.robot when the map server was given
+another one. Requests go to ffsr_core.plan (every documented error is its PlanStatus,
+the same numbers as PlanPath's constants); a success is timed within the joint limits
+(parameters) and answered with the JointTrajectory (joint_1..joint_n, positions,
+velocities, accelerations), the path metrics and the planning time, and published
+latched on /ffsr/plan (ffsr_msgs/Plan with a unique plan_id).
+
+Calls run concurrently (reentrant callback group, MultiThreadedExecutor); the planning
+itself is serialised. Service introspection is on (contents), so
+``ros2 bag record --all-services`` captures the calls.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import threading
+import traceback
+import uuid
+
+from ffsr_core import PLANNERS, PlanStatus, load_robot, plan
+from ffsr_core.planning.trajectory import (DEFAULT_ACCELERATION_LIMIT, DEFAULT_SAMPLE_TIME,
+                                           DEFAULT_SMOOTHING, DEFAULT_VELOCITY_LIMIT)
+from ffsr_msgs.msg import MapInfo, Plan
+from ffsr_msgs.srv import PlanPath
+from nav_msgs.msg import OccupancyGrid
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.node import Node
+from rclpy.service_introspection import ServiceIntrospectionState
+from std_msgs.msg import Header
+
+from ffsr_nodes import qos
+from ffsr_nodes.conversions import (MessageError, duration_msg, endpoint_spec, layer_frame_id,
+                                    maps_from_msgs, metrics_msg, scenario_on_maps, trajectory_msg)
+from ffsr_nodes.parameters import ConfigError, NodeParameters, Param, run, scenario_parameter
+
+# Executor threads: one plans, the others answer what needs no planning (NO_MAP, bad
+# requests) and take the map layers meanwhile.
+THREADS = 4
+
+PARAMS = [
+    Param('scenario', 'default', 'Scenario (shipped name or YAML path): its start and goal '
+          "serve SCENARIO endpoints, its planners: section the planners' defaults, its robot "
+          'the model unless MapInfo names another.', read_only=True),
+    Param('default_planner', 'hybrid_apf', 'Planner of requests with an empty planner name.',
+          choices=PLANNERS),
+    Param('velocity_limit', DEFAULT_VELOCITY_LIMIT, 'Joint velocity limit of the timed '
+          'trajectory, rad/s (every joint).', range=(1e-3, 100.0)),
+    Param('acceleration_limit', DEFAULT_ACCELERATION_LIMIT, 'Joint acceleration limit of the '
+          'timed trajectory, rad/s^2 (every joint).', range=(1e-3, 1000.0)),
+    Param('sample_time', DEFAULT_SAMPLE_TIME, 'Time between trajectory points, s.',
+          range=(1e-3, 1.0)),
+    Param('smoothing', DEFAULT_SMOOTHING, 'Corner rounding of the path before timing, rad of '
+          'joint arc length (reduced automatically if the rounded path would touch an '
+          'obstructed cell).', range=(0.0, 1.0)),
+]
+
+
+class Planner(Node):
+
+    def __init__(self):
+        super().__init__('planner')
+        self.params = NodeParameters(self, PARAMS)
+        problem = self.params.problem()
+        if problem:
+            raise ConfigError(problem)
+        self.scenario = scenario_parameter(self.params['scenario'])
+        self.ready = None        # (header, map_id, scenario on the maps, CSpaceMaps)
+        self.received = {}       # latest message per layer kind and 'info'
+        self.plan_lock = threading.Lock()
+        self.plan_numbers = itertools.count(1)
+        layers = MutuallyExclusiveCallbackGroup()
+        for kind, topic in qos.MAP_LAYERS.items():
+            self.create_subscription(OccupancyGrid, topic,
+                                     lambda msg, kind=kind: self._on_map(kind, msg),
+                                     qos.LATCHED, callback_group=layers)
+        self.create_subscription(MapInfo, qos.MAP_INFO, lambda msg: self._on_map('info', msg),
+                                 qos.LATCHED, callback_group=layers)
+        self.plan_publisher = self.create_publisher(Plan, qos.PLAN, qos.LATCHED)
+        service = self.create_service(PlanPath, qos.PLAN_PATH, self._plan_path,
+                                      qos_profile=qos.SERVICE_QUEUE,
+                                      callback_group=ReentrantCallbackGroup())
+        service.configure_introspection(self.get_clock(), qos.INTROSPECTION,
+                                        ServiceIntrospectionState.CONTENTS)
+        self.get_logger().info(f'waiting for maps on {", ".join(qos.MAP_LAYERS.values())} and '
+                               f'{qos.MAP_INFO}; planners: {", ".join(PLANNERS)}')
+
+    # ---------------------------------------------------------------- maps
+    def _on_map(self, kind: str, msg):
+        self.received[kind] = msg
+        info = self.received.get('info')
+        if info is None or len(self.received) < len(qos.MAP_LAYERS) + 1:
+            return
+        # One build's layers and info share their header (stamp, frame joint_space_<map_id>).
+        if any(self.received[k].header != info.header for k in qos.MAP_LAYERS):
+            return
+        if self.ready is not None and self.ready[0] == info.header:
+            return
+        try:
+            maps = maps_from_msgs(info, {k: self.received[k] for k in qos.MAP_LAYERS})
+            same_robot = info.robot == self.scenario.robot.name
+            model = self.scenario.robot if same_robot else load_robot(info.robot)
+        except (ValueError, OSError) as err:
+            self.get_logger().error(f'cannot use maps #{info.map_id}: {err}')
+            return
+        was_ready = self.ready is not None
+        self.ready = (info.header, info.map_id, scenario_on_maps(self.scenario, model, maps), maps)
+        grid = maps.grid
+        self.get_logger().info(
+            f'maps #{info.map_id}: {grid.shape[0]}x{grid.shape[1]} cells, robot {info.robot}, '
+            f'{len(maps.polygons)} obstacles, {info.obstructed_cells} obstructed cells'
+            + ('' if was_ready else '; ready to plan'))
+
+    # ------------------------------------------------------------- service
+    def _plan_path(self, request, response):
+        try:
+            self._answer(request, response)
+        except Exception as err:  # a bug must not take the service down: answer and log it
+            response.error_code = PlanStatus.UNKNOWN
+            response.error_msg = f'internal error: {err!r}'
+            self.get_logger().error(f'plan_path failed: {traceback.format_exc()}')
+        return response
+
+    def _answer(self, request, response):
+        ready = self.ready
+        planner = request.planner or self.params['default_planner']
+        response.planner = planner
+        if ready is None:
+            return self._fail(response, PlanStatus.NO_MAP, 'no maps yet: the map server has '
+                              f'not published a complete set on {qos.MAP_INFO} and its layers')
+        _, map_id, scenario, maps = ready
+        try:
+            start, start_branch = endpoint_spec(request.start)
+            goal, goal_branch = endpoint_spec(request.goal)
+            weights = {}
+            for name in ('coupling_weight', 'length_weight'):
+                value = getattr(request, name)
+                if not math.isfinite(value):
+                    raise MessageError(f'{name} must be finite, got {value}')
+                weights[name] = value if value >= 0 else None
+        except MessageError as err:
+            return self._fail(response, PlanStatus.INVALID_REQUEST, str(err))
+        values = self.params.values()
+        with self.plan_lock:
+            result = plan(scenario, planner, start, goal, maps, start_branch=start_branch,
+                          goal_branch=goal_branch, trajectory=True,
+                          velocity_limits=values['velocity_limit'],
+                          acceleration_limits=values['acceleration_limit'],
+                          sample_time=values['sample_time'], smoothing=values['smoothing'],
+                          **weights)
+        response.planning_time = duration_msg(result.planning_time)
+        response.start_branch, response.goal_branch = result.start_branch, result.goal_branch
+        if not result.succeeded:
+            return self._fail(response, result.status, result.message)
+        if result.trajectory is None:
+            return self._fail(response, PlanStatus.NO_VALID_PATH, 'a path was found, but no '
+                              f'timing of it stays in free cells ({result.message})')
+        response.error_code, response.error_msg = PlanStatus.NONE, result.message
+        response.plan_id = f'plan_{next(self.plan_numbers)}_{uuid.uuid4().hex[:8]}'
+        response.trajectory = trajectory_msg(result.trajectory)
+        header = Header(stamp=self.get_clock().now().to_msg(), frame_id=layer_frame_id(map_id))
+        response.trajectory.header = header
+        response.metrics = metrics_msg(result.metrics)
+        self.plan_publisher.publish(Plan(
+            header=header, plan_id=response.plan_id, planner=planner,
+            start_branch=response.start_branch, goal_branch=response.goal_branch,
+            trajectory=response.trajectory, metrics=response.metrics,
+            planning_time=response.planning_time))
+        m = result.metrics
+        self.get_logger().info(
+            f'{response.plan_id}: {planner} on maps #{map_id}, branches {result.start_branch}->'
+            f'{result.goal_branch}, {len(result.path)} path points, trajectory '
+            f'{result.trajectory.duration:.2f} s, eva {m.eva:.4f}, peak attitude change '
+            f'{m.peak_attitude_change:.4f} rad, planned in {result.planning_time:.3f} s')
+        return response
+
+    def _fail(self, response, status: PlanStatus, message: str):
+        response.error_code, response.error_msg = int(status), message
+        self.get_logger().warning(f'plan_path ({response.planner}): {PlanStatus(status).name}: '
+                                  f'{message}')
+        return response
+
+
+def main(args=None) -> int:
+    return run(Planner, 'planner', threads=THREADS, args=args)
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())

@@ -1,0 +1,48 @@
+"""The suite's ROS graph in one place: topic and service names with their QoS.
+
+Mirrors the table in docs/design.md ("ROS graph"); change both together.
+"""
+
+from rclpy.qos import (DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy,
+                       qos_profile_services_default)
+
+
+def _reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE, durability=durability)
+
+
+# Latched (nav2 map_server style): a late subscriber still gets the last message.
+# Subscribers of these topics must ask for transient_local too.
+LATCHED = _reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
+# Subscribing to a latched topic whose every message counts (plans for the simulator):
+# the last one on joining, and a queue for bursts after that.
+LATCHED_QUEUE = _reliable(100, DurabilityPolicy.TRANSIENT_LOCAL)
+# Commands that must not be dropped (direct trajectory execution).
+RELIABLE = _reliable(10)
+# The measured disturbance: running updates plus the final message per trajectory.
+DISTURBANCE = _reliable(100)
+# Streams (joint states, odometry, markers): the rclpy default, KeepLast(10) reliable.
+STREAM = 10
+# Service requests: a queue deep enough for bursts of concurrent callers (the default
+# KeepLast(10) could drop requests while the planner works through a burst).
+SERVICE_QUEUE = _reliable(100)
+# Service event topics of introspected services (ros2 bag record --all-services).
+INTROSPECTION = qos_profile_services_default
+
+OBSTACLES = '/ffsr/obstacles'
+SET_OBSTACLES = '/ffsr/set_obstacles'
+MAP_COUPLING = '/ffsr/map/coupling'
+MAP_OBSTRUCTION = '/ffsr/map/obstruction'
+MAP_HYBRID = '/ffsr/map/hybrid'
+MAP_INFO = '/ffsr/map/info'
+PLAN_PATH = '/ffsr/plan_path'
+PLAN = '/ffsr/plan'
+EXECUTE_TRAJECTORY = '/ffsr/execute_trajectory'
+JOINT_STATES = '/ffsr/joint_states'
+BASE_ODOM = '/ffsr/base_odom'
+BASE_DISTURBANCE = '/ffsr/base_disturbance'
+MARKERS = '/ffsr/markers'
+
+# The three OccupancyGrid layers, by the CSpaceMaps layer each carries.
+MAP_LAYERS = {'coupling': MAP_COUPLING, 'obstruction': MAP_OBSTRUCTION, 'hybrid': MAP_HYBRID}

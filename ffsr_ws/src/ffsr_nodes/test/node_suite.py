@@ -1,0 +1,288 @@
+"""Test helper (not installed): the four ffsr nodes as separate processes, and a client.
+
+``Suite`` starts obstacle_input, map_server, planner and simulator from their installed
+executables (ros_processes.ProcessLauncher: the session's ROS_DOMAIN_ID, loopback-only
+discovery, logs in the test folder) and talks to them over DDS through ``Client``, an
+rclpy node spinning in a background thread that keeps what the suite publishes.
+
+Test modules use the module-scoped ``suite`` fixture below (import it), so the suite
+starts once per module. Settings for speed on a small machine: a 0.02 rad grid and the
+simulator at 50x real time.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import defaultdict
+
+import numpy as np
+import pytest
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+
+import ffsr_core
+from ffsr_core import Trajectory, integrate_base_motion, predict_disturbance, robot_collides
+from ffsr_msgs.msg import BaseDisturbance, MapInfo, Obstacle, ObstacleArray, Plan, PlanEndpoint
+from ffsr_msgs.srv import PlanPath, SetObstacles
+from geometry_msgs.msg import Point, Point32, Polygon
+from nav_msgs.msg import OccupancyGrid, Odometry
+from rcl_interfaces.srv import DescribeParameters, ListParameters, SetParameters
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from ffsr_nodes import qos
+from ffsr_nodes.conversions import maps_from_msgs, obstacle_msgs, trajectory_samples
+from ros_processes import ProcessLauncher, check_ros_env, find_executable
+
+NODES = ('obstacle_input', 'map_server', 'planner', 'simulator')
+# What each node prints once it is up and has done its start-up work.
+READY = {'obstacle_input': r'scene: ', 'map_server': r'maps #1 ', 'planner': r'ready to plan',
+         'simulator': r'executing trajectories from'}
+# The installed parameter file (what the launch file passes), then the overrides below.
+PARAMS_FILE = find_executable('ffsr_nodes', 'planner').parents[2] / 'share' / 'ffsr_nodes' / \
+    'config' / 'ffsr_params.yaml'
+PARAMS = {'map_server': {'resolution': 0.02}, 'simulator': {'time_scale': 50.0}}
+SCENARIO = ffsr_core.load_scenario('default')
+ROBOT = SCENARIO.robot
+# Measured (simulator) vs offline prediction (ffsr_core.planning.trajectory.
+# predict_disturbance) of the same trajectory: both integrate with the same integrator
+# through the same points; final values agree to integration accuracy, peaks to the
+# extra samples the simulator takes between trajectory points.
+FINAL_TOLERANCE = 1e-6      # rad: final attitude change, total attitude variation
+PEAK_TOLERANCE = 1e-4       # rad and m: peak attitude change, peak base displacement
+
+
+def joints(*q) -> PlanEndpoint:
+    return PlanEndpoint(kind=PlanEndpoint.JOINTS, joints=[float(v) for v in q])
+
+
+def point(x, y, branch=-1) -> PlanEndpoint:
+    return PlanEndpoint(kind=PlanEndpoint.POINT, point=Point(x=float(x), y=float(y)),
+                        branch=branch)
+
+
+def wait_until(predicate, timeout: float, step: float = 0.02):
+    """predicate()'s first truthy value within timeout s, else its last value."""
+    deadline = time.monotonic() + timeout
+    while True:
+        value = predicate()
+        if value or time.monotonic() > deadline:
+            return value
+        time.sleep(step)
+
+
+class Client:
+    """An rclpy node in its own context and thread, recording the suite's topics."""
+
+    def __init__(self, domain_id: int, concurrent_clients: int = 20):
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain_id)
+        self.node = rclpy.create_node('ffsr_node_tests', context=self.context)
+        self.messages = defaultdict(list)
+        self.lock = threading.Lock()
+        for topic, cls, profile in (
+                *((topic, OccupancyGrid, qos.LATCHED) for topic in qos.MAP_LAYERS.values()),
+                (qos.MAP_INFO, MapInfo, qos.LATCHED), (qos.OBSTACLES, ObstacleArray, qos.LATCHED),
+                (qos.PLAN, Plan, qos.LATCHED),
+                (qos.BASE_DISTURBANCE, BaseDisturbance, qos.DISTURBANCE),
+                (qos.JOINT_STATES, JointState, qos.STREAM), (qos.BASE_ODOM, Odometry, qos.STREAM),
+                (qos.MARKERS, MarkerArray, qos.STREAM)):
+            self.node.create_subscription(cls, topic, lambda m, t=topic: self._keep(t, m), profile)
+        self.planners = [self.node.create_client(PlanPath, qos.PLAN_PATH)
+                         for _ in range(concurrent_clients)]
+        self.obstacle_client = self.node.create_client(SetObstacles, qos.SET_OBSTACLES)
+        self.param_clients = {}
+        self.execute = self.node.create_publisher(JointTrajectory, qos.EXECUTE_TRAJECTORY,
+                                                  qos.RELIABLE)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self._spin, daemon=True)
+        self.thread.start()
+
+    def _spin(self):
+        while self.context.ok():
+            try:
+                self.executor.spin_once(timeout_sec=0.05)
+            except Exception:  # the context went down while spinning
+                if self.context.ok():
+                    raise
+
+    def _keep(self, topic, msg):
+        with self.lock:
+            self.messages[topic].append(msg)
+
+    def received(self, topic) -> list:
+        with self.lock:
+            return list(self.messages[topic])
+
+    def latest(self, topic):
+        got = self.received(topic)
+        return got[-1] if got else None
+
+    def close(self):
+        rclpy.try_shutdown(context=self.context)
+        self.thread.join(timeout=5)
+
+    # ------------------------------------------------------------ services
+    def call(self, client, request, timeout: float = 60.0):
+        assert client.wait_for_service(timeout_sec=20), f'{client.srv_name} not available'
+        future = client.call_async(request)
+        assert wait_until(future.done, timeout), f'no answer from {client.srv_name} in {timeout} s'
+        return future.result()
+
+    def plan(self, planner='', start=None, goal=None, timeout: float = 60.0, **fields):
+        request = PlanPath.Request(planner=planner, **fields)
+        if start is not None:
+            request.start = start
+        if goal is not None:
+            request.goal = goal
+        return self.call(self.planners[0], request, timeout)
+
+    def plan_concurrently(self, requests, timeout: float = 120.0) -> list:
+        """Every request sent at once, each from its own client; the answers in order."""
+        for client in self.planners:
+            assert client.wait_for_service(timeout_sec=20)
+        futures = [client.call_async(r) for client, r in zip(self.planners, requests)]
+        assert wait_until(lambda: all(f.done() for f in futures), timeout), \
+            f'{sum(not f.done() for f in futures)} of {len(futures)} calls unanswered'
+        return [f.result() for f in futures]
+
+    def set_obstacles(self, polygons, frame_id: str = 'world', extra=()):
+        """Call /ffsr/set_obstacles with validated polygons plus ``extra`` raw
+        (id, vertices) obstacles."""
+        request = SetObstacles.Request()
+        request.obstacles.header.frame_id = frame_id
+        request.obstacles.obstacles = obstacle_msgs(polygons) + [
+            Obstacle(id=name, polygon=Polygon(points=[Point32(x=float(x), y=float(y))
+                                                      for x, y in vertices]))
+            for name, vertices in extra]
+        return self.call(self.obstacle_client, request, 20.0)
+
+    def _parameter_client(self, node: str, srv_type, name: str):
+        key = (node, name)
+        if key not in self.param_clients:
+            self.param_clients[key] = self.node.create_client(srv_type, f'/{node}/{name}')
+        return self.param_clients[key]
+
+    def set_parameters(self, node: str, **values):
+        request = SetParameters.Request(parameters=[
+            Parameter(k, value=v).to_parameter_msg() for k, v in values.items()])
+        return self.call(self._parameter_client(node, SetParameters, 'set_parameters'),
+                         request, 20.0).results
+
+    def describe_parameters(self, node: str):
+        names = self.call(self._parameter_client(node, ListParameters, 'list_parameters'),
+                          ListParameters.Request(), 20.0).result.names
+        return self.call(self._parameter_client(node, DescribeParameters, 'describe_parameters'),
+                         DescribeParameters.Request(names=names), 20.0).descriptors
+
+    # --------------------------------------------------------------- topics
+    def maps(self):
+        """CSpaceMaps rebuilt (as the planner does) from the latest layers and map info."""
+        info = self.latest(qos.MAP_INFO)
+        layers = {kind: self.latest(topic) for kind, topic in qos.MAP_LAYERS.items()}
+        return maps_from_msgs(info, layers)
+
+    def final_disturbance(self, plan_id: str, timeout: float = 60.0) -> BaseDisturbance:
+        def done():
+            return next((d for d in self.received(qos.BASE_DISTURBANCE)
+                         if d.plan_id == plan_id and d.complete), None)
+        final = wait_until(done, timeout)
+        assert final is not None, f'the simulator did not finish {plan_id!r} in {timeout} s'
+        return final
+
+
+def predicted_motion(msg: JointTrajectory):
+    """ffsr_core's offline base motion for a trajectory message, from the scenario's
+    base pose: what the simulator must measure."""
+    times, positions, velocities = trajectory_samples(msg, ROBOT.n_joints)
+    return predict_disturbance(ROBOT, Trajectory(times, positions, velocities,
+                                                 np.zeros_like(positions)), SCENARIO.base_pose)
+
+
+def assert_measured_matches_prediction(measured: BaseDisturbance, msg: JointTrajectory):
+    motion = predicted_motion(msg)
+    assert measured.final_attitude_change == pytest.approx(motion.final_attitude_change,
+                                                           abs=FINAL_TOLERANCE)
+    assert measured.total_attitude_variation == pytest.approx(motion.total_attitude_variation,
+                                                              abs=FINAL_TOLERANCE)
+    assert measured.peak_attitude_change == pytest.approx(motion.peak_attitude_change,
+                                                          abs=PEAK_TOLERANCE)
+    assert measured.peak_base_displacement == pytest.approx(motion.peak_base_displacement,
+                                                            abs=PEAK_TOLERANCE)
+    assert measured.elapsed == pytest.approx(motion.times[-1], abs=1e-9)
+
+
+def collides_densely(msg: JointTrajectory, polygons, max_step: float = 0.002) -> bool:
+    """Whether the robot touches any polygon anywhere along the trajectory (joints
+    linear between points, sampled so that no joint moves more than max_step rad
+    between samples) with the base where the free-floating motion actually takes it."""
+    times, positions, _ = trajectory_samples(msg, ROBOT.n_joints)
+    speed = np.max(np.abs(np.diff(positions, axis=0)) / np.diff(times)[:, None])
+    dense = np.union1d(times, np.arange(0.0, times[-1], max_step / max(speed, 1e-12)))
+    motion = integrate_base_motion(ROBOT, (times, positions), SCENARIO.base_pose, times=dense)
+    return bool(robot_collides(ROBOT, motion.joint_positions, motion.base_poses, polygons).any())
+
+
+class Suite:
+    """The four nodes and a client; ``start(name)`` / ``stop(name)`` single nodes."""
+
+    def __init__(self, domain_id: int, log_dir, params=None):
+        check_ros_env()
+        self.launcher = ProcessLauncher(domain_id, log_dir)
+        self.params = {**PARAMS, **(params or {})}
+        self.procs = {}
+        self.client = Client(domain_id)
+
+    def start(self, name: str, wait: bool = True, ready: str | None = None):
+        # -p node:name:=value: a node's own section in the parameter file takes precedence
+        # over a plain -p name:=value (which applies to every node, /**).
+        proc = self.launcher.start_executable('ffsr_nodes', name, params_file=PARAMS_FILE, params={
+            f'{name}:{key}': value for key, value in self.params.get(name, {}).items()})
+        self.procs[name] = proc
+        if wait:
+            proc.wait_for_log(ready or READY[name], timeout=60)
+        return proc
+
+    def start_all(self):
+        for name in NODES:
+            self.start(name, wait=False)
+        for name in NODES:
+            self.procs[name].wait_for_log(READY[name], timeout=60)
+        latched = (qos.OBSTACLES, qos.MAP_INFO, *qos.MAP_LAYERS.values())
+        assert wait_until(lambda: all(self.client.latest(t) for t in latched), 30), \
+            'the test client did not receive the latched obstacles and maps'
+
+    def stop(self, name: str) -> int:
+        return self.procs[name].stop(timeout=10)
+
+    def assert_alive(self):
+        """Every started node is running and answers a parameter service call."""
+        for name, proc in self.procs.items():
+            assert proc.running, f'{name} exited:\n{proc.log_tail()}'
+            assert self.client.describe_parameters(name), f'{name} does not answer'
+
+    def close(self):
+        self.client.close()
+        self.launcher.stop_all()
+        for name, proc in self.procs.items():
+            assert 'Traceback' not in proc.log_text(), \
+                f'{name} printed a traceback:\n{proc.log_text()}'
+
+
+@pytest.fixture(scope='module')
+def suite(ros_domain_id, tmp_path_factory, request):
+    """The four nodes, started once for the test module."""
+    s = Suite(ros_domain_id, tmp_path_factory.mktemp('suite'))
+    try:
+        s.start_all()
+        yield s
+    except BaseException:
+        print(s.launcher.report())
+        raise
+    finally:
+        s.close()

@@ -1,0 +1,138 @@
+"""A changing scene: runtime obstacle replacement, map parameter changes, scripted
+moving obstacles. The map server republishes, and later plans avoid what is new."""
+
+import textwrap
+
+import numpy as np
+import pytest
+
+from ffsr_core import Polygon
+from ffsr_core import PLANNERS, plan
+from ffsr_msgs.msg import ObstacleArray
+from ffsr_msgs.srv import PlanPath
+
+from ffsr_nodes import qos
+from ffsr_nodes.conversions import polygons_from_array, scenario_on_maps, trajectory_samples
+from node_suite import (ROBOT, SCENARIO, collides_densely, predicted_motion, suite,  # noqa: F401
+                        wait_until)
+
+R = PlanPath.Response
+
+
+def new_maps(suite, previous_id: int, timeout: float = 30.0):
+    """The MapInfo after map previous_id, once the planner has it too."""
+    client = suite.client
+    info = wait_until(lambda: next((i for i in client.received(qos.MAP_INFO)
+                                    if i.map_id > previous_id), None), timeout)
+    assert info is not None, 'the map server did not republish'
+    suite.procs['planner'].wait_for_log(rf'maps #{info.map_id}:', timeout)
+    assert wait_until(lambda: client.latest(qos.MAP_INFO).map_id >= info.map_id
+                      and all(client.latest(t).header.frame_id.endswith(f'_{info.map_id}')
+                              for t in qos.MAP_LAYERS.values()), timeout)
+    return info
+
+
+def square_on_the_way(msg, half: float = 0.1) -> Polygon:
+    """A square obstacle around the middle of link 2 halfway along the trajectory,
+    where the arm really is then (free-floating base)."""
+    times, positions, _ = trajectory_samples(msg, ROBOT.n_joints)
+    middle = len(times) // 2
+    pose = predicted_motion(msg).base_poses[middle]
+    joints = ROBOT.forward_kinematics(positions[middle], pose).joint_positions
+    c = 0.5 * (joints[1] + joints[2])
+    return Polygon(c + half * np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]]), 'added')
+
+
+def test_runtime_obstacle_change(suite):
+    client = suite.client
+    before = client.plan('shortest')
+    assert before.error_code == R.NONE, before.error_msg
+    added = square_on_the_way(before.trajectory)
+    assert collides_densely(before.trajectory, [added])     # the old plan would hit it
+    scene = list(SCENARIO.obstacles) + [added]
+    map_id = client.latest(qos.MAP_INFO).map_id
+
+    answer = client.set_obstacles(scene)
+    assert answer.success, answer.message
+    assert wait_until(lambda: len(client.latest(qos.OBSTACLES).obstacles) == 3, 10)
+    info = new_maps(suite, map_id)
+    assert [o.id for o in info.obstacles] == ['upper_left', 'upper_right', 'added']
+    assert info.obstructed_cells > client.received(qos.MAP_INFO)[0].obstructed_cells
+    suite.procs['map_server'].wait_for_log(rf'maps #{info.map_id} \(3 obstacles received\)', 10)
+
+    # Every planner now either avoids it, or fails exactly as ffsr_core does on these maps.
+    maps = client.maps()
+    scenario = scenario_on_maps(SCENARIO, ROBOT, maps)
+    for planner in PLANNERS:
+        after = client.plan(planner)
+        assert after.error_code == plan(scenario, planner, maps=maps, trajectory=True).status
+        if after.error_code == R.NONE:
+            assert not collides_densely(after.trajectory, scene), planner
+            measured = client.final_disturbance(after.plan_id)
+            assert not measured.collided, planner
+    assert client.plan('shortest').error_code == R.NONE
+
+    # The simulator sees the new scene too: the old plan, executed again, collides with it.
+    client.execute.publish(before.trajectory)
+    measured = client.final_disturbance('')
+    assert measured.collided and list(measured.collided_obstacles) == ['added']
+
+    assert client.set_obstacles(SCENARIO.obstacles).success
+    new_maps(suite, info.map_id)
+
+
+def test_parameter_change_rebuilds(suite):
+    client = suite.client
+    map_id = client.latest(qos.MAP_INFO).map_id
+    [result] = client.set_parameters('map_server', factor='joint_to_base_translational')
+    assert result.successful, result.reason
+    info = new_maps(suite, map_id)
+    assert info.factor == 'joint_to_base_translational'
+    assert client.plan('hybrid_optimal').error_code == R.NONE
+    [result] = client.set_parameters('map_server', factor=SCENARIO.maps.factor)
+    assert result.successful
+    new_maps(suite, info.map_id)
+
+
+def test_moving_obstacles(suite, tmp_path):
+    """A scripted obstacle is republished at publish_rate along its keyframes (held for
+    2 s, the time discovery may take, then moving for 1 s), then the scene stays still.
+    (A second obstacle_input on its own topic and node name.)"""
+    scenario = tmp_path / 'moving.yaml'
+    scenario.write_text(textwrap.dedent('''\
+        robot: ffsr_default
+        obstacles:
+          - {id: still, polygon: [[-1.2, 2.9], [-0.6, 2.9], [-1.2, 3.5]]}
+          - {id: drifting, polygon: [[0.6, 2.9], [1.2, 2.9], [1.2, 3.5]]}
+        start: {point: [-1.2, 2.6]}
+        goal: {point: [1.2, 2.6]}
+        moving_obstacles:
+          drifting:
+            keyframes:
+              - {t: 2.0, offset: [0.0, 0.0]}
+              - {t: 3.0, offset: [0.0, 0.3], rotation: 0.5}
+        '''))
+    topic = '/ffsr_test/moving_obstacles'
+    seen = []
+    suite.client.node.create_subscription(ObstacleArray, topic, seen.append, qos.LATCHED)
+    proc = suite.launcher.start_executable(
+        'ffsr_nodes', 'obstacle_input', name='moving_obstacles',
+        params={'scenario': str(scenario), 'publish_rate': 20.0},
+        remaps={'__node': 'moving_obstacles', qos.OBSTACLES: topic,
+                qos.SET_OBSTACLES: '/ffsr_test/set_obstacles'})
+    proc.wait_for_log(r'scripted motions finished', 30)
+    count = len(seen)
+    assert not wait_until(lambda: len(seen) > count, 0.5)     # still now
+    # (The first messages may go before discovery; Point32 holds float32.)
+    scenes = [polygons_from_array(m) for m in seen]
+    moving = [s for s in scenes if not np.array_equal(s[1].vertices, scenes[0][1].vertices)]
+    assert len(moving) >= 10                                   # 20 Hz for 1 s
+    assert all(np.array_equal(s[0].vertices, scenes[0][0].vertices) for s in scenes)
+    centres = np.array([s[1].vertices.mean(axis=0) for s in scenes])
+    original = np.array([[0.6, 2.9], [1.2, 2.9], [1.2, 3.5]])
+    assert np.all(np.diff(centres[:, 1]) >= 0)
+    assert centres[-1] == pytest.approx(original.mean(axis=0) + [0.0, 0.3], abs=1e-6)
+    turned = (original - original.mean(axis=0)) @ np.array(
+        [[np.cos(0.5), np.sin(0.5)], [-np.sin(0.5), np.cos(0.5)]])
+    assert scenes[-1][1].vertices - centres[-1] == pytest.approx(turned, abs=1e-6)
+    assert proc.stop() == 0

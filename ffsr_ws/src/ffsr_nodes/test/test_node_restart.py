@@ -1,0 +1,60 @@
+"""Start-up order, a map server that dies and comes back, and clean shutdown.
+
+One sequence on its own suite (the order matters): the planner answers NO_MAP until
+a map server runs; it keeps planning on its last maps while the map server is gone;
+after the map server is killed and restarted it takes the new latched layers without
+a restart of its own; every node stops cleanly on SIGINT or SIGTERM.
+"""
+
+import signal
+
+from ffsr_msgs.srv import PlanPath
+
+from ffsr_nodes import qos
+from node_suite import SCENARIO, Suite, wait_until
+
+R = PlanPath.Response
+
+
+def test_map_server_loss_and_restart(ros_domain_id, tmp_path):
+    suite = Suite(ros_domain_id, tmp_path)
+    try:
+        planner = suite.start('planner', ready=r'waiting for maps')
+        suite.start('obstacle_input')
+        client = suite.client
+        answer = client.plan('shortest')
+        assert answer.error_code == R.NO_MAP and 'no maps' in answer.error_msg
+        assert not answer.trajectory.points
+
+        # The map server appears: the planner picks its latched maps up.
+        suite.start('map_server')
+        planner.wait_for_log(r'maps #1: .*; ready to plan', 30)
+        assert client.plan('shortest').error_code == R.NONE
+
+        # Killed: the planner goes on with the maps it has. Meanwhile the scene changes.
+        suite.procs['map_server'].popen.send_signal(signal.SIGKILL)
+        suite.procs['map_server'].popen.wait(10)
+        assert client.plan('shortest').error_code == R.NONE
+        assert client.set_obstacles(SCENARIO.obstacles[:1]).success
+
+        # Restarted: it builds for the latched scene; the planner takes those maps.
+        suite.start('map_server')
+        planner.wait_for_log(r'maps #1: .* 1 obstacles', 30)
+        assert wait_until(lambda: len(client.latest(qos.MAP_INFO).obstacles) == 1, 10)
+        answer = client.plan('shortest')
+        assert answer.error_code == R.NONE, answer.error_msg
+        assert planner.running and 'Traceback' not in planner.log_text()
+        suite.start('simulator')
+        suite.assert_alive()
+
+        # Clean shutdown, by SIGTERM (as docker stop) and by SIGINT (as Ctrl-C).
+        assert suite.procs['simulator'].popen.send_signal(signal.SIGTERM) is None
+        assert suite.procs['simulator'].popen.wait(10) == 0
+        for name in ('obstacle_input', 'map_server', 'planner'):
+            assert suite.stop(name) == 0, name
+            assert suite.procs[name].stop_signal == 'SIGINT'
+    except BaseException:
+        print(suite.launcher.report())
+        raise
+    finally:
+        suite.close()

@@ -1,0 +1,138 @@
+"""Bad input to the running suite: each gets its documented error code or rejection,
+and afterwards every node is still running and answering (checked after each test)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from ffsr_core import PolygonError, validate_polygons
+from ffsr_core import PLANNERS, plan
+from ffsr_msgs.msg import PlanEndpoint
+from ffsr_msgs.srv import PlanPath
+
+from ffsr_nodes import qos
+from ffsr_nodes.conversions import scenario_on_maps
+from node_suite import SCENARIO, joints, point, suite, wait_until  # noqa: F401
+
+R = PlanPath.Response
+
+@pytest.fixture(autouse=True)
+def still_alive(suite):
+    yield
+    suite.assert_alive()
+    # ... and still planning.
+    assert suite.client.plan('shortest').error_code == R.NONE
+
+
+def obstructed_configuration(suite) -> list[float]:
+    """The centre of an obstructed cell of the published obstruction layer."""
+    maps = suite.client.maps()
+    cell = np.argwhere(maps.obstructed)[0]
+    return maps.grid.angle_of(cell).tolist()
+
+
+@pytest.mark.parametrize('start, goal, code', [
+    (joints(math.nan, 1.0), None, R.INVALID_REQUEST),
+    (None, joints(1.0, math.inf), R.INVALID_REQUEST),
+    (joints(1.0), None, R.INVALID_REQUEST),
+    (None, joints(1.0, 2.0, 3.0), R.INVALID_REQUEST),
+    (point(math.nan, 1.0), None, R.INVALID_REQUEST),
+    (PlanEndpoint(kind=7), None, R.INVALID_REQUEST),
+    (None, point(1.2, 2.6, branch=5), R.INVALID_REQUEST),
+    (joints(-0.5, 1.0), None, R.START_OUTSIDE_MAP),
+    (None, joints(4.0, 1.0), R.GOAL_OUTSIDE_MAP),
+    (point(10.0, 10.0), None, R.START_UNREACHABLE),
+    (None, point(0.0, -20.0), R.GOAL_UNREACHABLE),
+], ids=['nan_start', 'inf_goal', 'short_start', 'long_goal', 'nan_point', 'bad_kind',
+        'bad_branch', 'start_out_of_range', 'goal_out_of_range', 'start_unreachable',
+        'goal_unreachable'])
+def test_bad_endpoints(suite, start, goal, code):
+    answer = suite.client.plan('shortest', start=start, goal=goal)
+    assert answer.error_code == code, answer.error_msg
+    assert answer.error_msg and not answer.trajectory.points and not answer.plan_id
+
+
+@pytest.mark.parametrize('role', ['start', 'goal'])
+def test_endpoint_in_collision(suite, role):
+    blocked = joints(*obstructed_configuration(suite))
+    answer = suite.client.plan('hybrid_optimal', **{role: blocked})
+    assert answer.error_code == (R.START_OCCUPIED if role == 'start' else R.GOAL_OCCUPIED), \
+        answer.error_msg
+
+
+def test_unknown_planner_and_bad_weights(suite):
+    answer = suite.client.plan('no_such_planner')
+    assert answer.error_code == R.INVALID_PLANNER and 'no_such_planner' in answer.error_msg
+    answer = suite.client.plan('shortest', coupling_weight=math.nan)
+    assert answer.error_code == R.INVALID_REQUEST
+
+
+@pytest.mark.parametrize('polygon, reason', [
+    ([[0.0, 3.0], [1.0, 3.0]], 'at least 3 vertices'),
+    ([[0.0, 3.0], [1.0, 3.0], [2.0, 3.0]], 'zero area'),
+    ([[0.0, 3.0], [1.0, 4.0], [1.0, 3.0], [0.0, 4.0]], 'intersect'),   # a bow tie
+], ids=['degenerate', 'collinear', 'self_intersecting'])
+def test_invalid_polygons_are_rejected(suite, polygon, reason):
+    client = suite.client
+    scene = client.latest(qos.OBSTACLES)
+    map_id = client.latest(qos.MAP_INFO).map_id
+    with pytest.raises(PolygonError):
+        validate_polygons([polygon])
+    answer = client.set_obstacles(SCENARIO.obstacles, extra=[('bad', polygon)])
+    assert not answer.success
+    assert 'obstacle 2' in answer.message and "'bad'" in answer.message and reason in answer.message
+    # The scene and the maps stay as they were.
+    assert client.latest(qos.OBSTACLES) == scene
+    assert client.latest(qos.MAP_INFO).map_id == map_id
+
+
+def test_obstacles_in_another_frame_are_rejected(suite):
+    answer = suite.client.set_obstacles(SCENARIO.obstacles, frame_id='base')
+    assert not answer.success and 'world' in answer.message
+
+
+def test_oversize_grid_is_rejected(suite):
+    client = suite.client
+    map_id = client.latest(qos.MAP_INFO).map_id
+    [result] = client.set_parameters('map_server', resolution=1e-5)
+    assert not result.successful and 'refusing a grid' in result.reason
+    [result] = client.set_parameters('map_server', factor='no_such_factor')
+    assert not result.successful and 'factor' in result.reason
+    suite.procs['map_server'].wait_for_log(r'parameter change rejected: refusing a grid', 10)
+    # No rebuild happened, and the previous maps are still the planner's.
+    assert not wait_until(lambda: client.latest(qos.MAP_INFO).map_id != map_id, 1.0)
+    assert client.latest(qos.MAP_INFO).resolution[0] == pytest.approx(0.02, rel=0.01)
+
+
+def test_bad_parameter_changes_are_rejected(suite):
+    client = suite.client
+    [result] = client.set_parameters('obstacle_input', scenario='no_such_scenario')
+    assert not result.successful and 'no_such_scenario' in result.reason
+    [result] = client.set_parameters('simulator', robot='spart_2dof')       # read-only
+    assert not result.successful
+    [result] = client.set_parameters('simulator', time_scale=-1.0)         # out of range
+    assert not result.successful
+    [result] = client.set_parameters('planner', default_planner='no_such_planner')
+    assert not result.successful and 'default_planner' in result.reason
+    [result] = client.set_parameters('map_server', base_pose=[0.0, 0.0])
+    assert not result.successful and 'base_pose' in result.reason
+
+
+def test_twenty_concurrent_calls(suite):
+    """20 calls at once (each planner four times, from 20 clients) all get answers, and
+    the answers are the ones planning alone gives: ffsr_core's on the same maps, and
+    equal for equal requests."""
+    requests = [PlanPath.Request(planner=PLANNERS[k % len(PLANNERS)]) for k in range(20)]
+    answers = suite.client.plan_concurrently(requests)
+    maps = suite.client.maps()
+    scenario = scenario_on_maps(SCENARIO, SCENARIO.robot, maps)
+    expected = {name: plan(scenario, name, maps=maps, trajectory=True).status for name in PLANNERS}
+    assert [a.error_code for a in answers] == [expected[r.planner] for r in requests], \
+        [a.error_msg for a in answers]
+    assert len({a.plan_id for a in answers if a.plan_id}) == sum(a.error_code == R.NONE
+                                                                 for a in answers)
+    for request, answer in zip(requests, answers):
+        first = answers[PLANNERS.index(request.planner)]
+        assert answer.planner == request.planner
+        assert answer.trajectory.points == first.trajectory.points
