@@ -81,7 +81,7 @@ class Planner(Node):
                                      qos.LATCHED, callback_group=layers)
         self.create_subscription(MapInfo, qos.MAP_INFO, lambda msg: self._on_map('info', msg),
                                  qos.LATCHED, callback_group=layers)
-        self.plan_publisher = self.create_publisher(Plan, qos.PLAN, qos.LATCHED)
+        self.plan_publisher = self.create_publisher(Plan, qos.PLAN, qos.PLANS)
         service = self.create_service(PlanPath, qos.PLAN_PATH, self._plan_path,
                                       qos_profile=qos.SERVICE_QUEUE,
                                       callback_group=ReentrantCallbackGroup())

@@ -15,9 +15,10 @@ def _reliable(depth: int, durability=DurabilityPolicy.VOLATILE) -> QoSProfile:
 # Latched (nav2 map_server style): a late subscriber still gets the last message.
 # Subscribers of these topics must ask for transient_local too.
 LATCHED = _reliable(1, DurabilityPolicy.TRANSIENT_LOCAL)
-# Subscribing to a latched topic whose every message counts (plans for the simulator):
-# the last one on joining, and a queue for bursts after that.
-LATCHED_QUEUE = _reliable(100, DurabilityPolicy.TRANSIENT_LOCAL)
+# Plans: every message counts (the simulator executes each one, bags keep each one), so
+# publisher and subscribers keep a deep history: a burst of plans is not overwritten
+# in the writer's history before it is delivered, and a late joiner still gets them.
+PLANS = _reliable(100, DurabilityPolicy.TRANSIENT_LOCAL)
 # Commands that must not be dropped (direct trajectory execution).
 RELIABLE = _reliable(10)
 # The measured disturbance: running updates plus the final message per trajectory.

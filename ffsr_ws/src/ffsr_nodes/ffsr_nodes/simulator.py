@@ -149,7 +149,7 @@ class Simulator(Node):
         self.disturbance_publisher = self.create_publisher(BaseDisturbance, qos.BASE_DISTURBANCE,
                                                            qos.DISTURBANCE)
         self.create_subscription(ObstacleArray, qos.OBSTACLES, self._on_obstacles, qos.LATCHED)
-        self.create_subscription(Plan, qos.PLAN, self._on_plan, qos.LATCHED_QUEUE)
+        self.create_subscription(Plan, qos.PLAN, self._on_plan, qos.PLANS)
         self.create_subscription(JointTrajectory, qos.EXECUTE_TRAJECTORY,
                                  lambda msg: self._enqueue('', msg), qos.RELIABLE)
         self.timer = self.create_timer(1.0 / self.params['publish_rate'], self._step)
