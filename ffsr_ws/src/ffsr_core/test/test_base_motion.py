@@ -8,6 +8,7 @@ from ffsr_core.dynamics import (attitude_change_along_path, integrate_base_motio
 
 POSE0 = np.array([1.5, -0.7, 0.9])   # non-trivial start pose (m, m, rad)
 INTEGRATION_TOL = 1e-8               # what rtol 1e-9 / atol 1e-12 buys over these motions
+IVP_RTOL = 1e-9                      # integrate_base_motion's default rtol
 
 
 def start_and_goal(model):
@@ -174,10 +175,18 @@ def test_circular_loop_integrated_in_time_and_reversed(robot):
 
     back_and_forth = integrate_base_motion(
         robot, lambda t: position(min(t, 2 * period - t)), POSE0,
-        times=np.linspace(0, 2 * period, 17), qdot=back_and_forth_rate)
-    np.testing.assert_allclose(back_and_forth.base_poses[-1], POSE0, rtol=0, atol=INTEGRATION_TOL)
-    np.testing.assert_allclose(back_and_forth.base_poses[8], loop.base_poses[-1], rtol=0,
-                               atol=INTEGRATION_TOL)
+        times=np.linspace(0, 2 * period, 17), qdot=back_and_forth_rate, rtol=IVP_RTOL)
+    # The tolerance follows from the integrator's error control, not from the loop: each
+    # accepted step keeps its local error below atol + rtol |y|, and |y| is the attitude
+    # itself (~|POSE0[2]| = 0.9 rad, not the loop's 0.03-0.11 rad rotation), so the
+    # end-point error grows with rtol max|y| times the ~100 steps of this motion (it
+    # steps through the reversal of the joint rates at t = period). Measured: up to
+    # 11 rtol max|y| (ffsr_default: 1.0e-8 rad); allowed: 100 rtol max|y|. A sign or
+    # frame error in the reversal leaves 2 |net| >= 5e-2 rad, over 1e5 times that.
+    tol = 100 * IVP_RTOL * np.abs(back_and_forth.base_poses).max()
+    assert tol < 1e-4 * abs(loop.final_attitude_change)
+    np.testing.assert_allclose(back_and_forth.base_poses[-1], POSE0, rtol=0, atol=tol)
+    np.testing.assert_allclose(back_and_forth.base_poses[8], loop.base_poses[-1], rtol=0, atol=tol)
 
 
 def test_disturbance_metrics_of_a_retraced_single_joint_motion(robot):

@@ -145,8 +145,12 @@ def test_default_branches_are_the_best_scoring_pairing(scenario, results):
 
 def test_periodic_joint_wraps(problem, scenario):
     """Across the seam of joint 2 the shortest way is 0.6 rad, not 2 pi - 0.6."""
-    free = np.argwhere(problem.free)
-    q1 = problem.grid.axes[0][int(np.median(free[:, 0]))]
+    # A joint-1 value whose cells are free all across the seam (|q2| < 0.35 rad), the middle
+    # one of them: the arm is stretched there, so some joint-1 values touch the obstacles.
+    q2 = problem.grid.axes[1]
+    seam = (q2 < 0.35) | (q2 > 2 * np.pi - 0.35)
+    columns = np.flatnonzero(problem.free[:, seam].all(axis=1))
+    q1 = problem.grid.axes[0][columns[len(columns) // 2]]
     result = plan(scenario, "shortest", start=[q1, 0.3], goal=[q1, 2 * np.pi - 0.3])
     assert result.succeeded, result.message
     assert result.metrics.joint_length == pytest.approx(0.6, abs=0.02)

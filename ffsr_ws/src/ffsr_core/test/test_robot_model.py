@@ -225,8 +225,17 @@ def test_heavy_base_limit(robot):
     limit = {s: s * m.coupling_matrix(qs, POSE[2]) for s, m in scaled.items()}
     # s J_bm(s) = A + O(1/s): successive differences shrink tenfold.
     first, second = (np.abs(limit[a] - limit[b]).max() for a, b in ((1e4, 1e5), (1e5, 1e6)))
-    assert np.abs(limit[1e6]).max() > 1.0
     assert second < 0.11 * first and second < 1e-4 * np.abs(limit[1e6]).max()
+    # A against the robot's own coupling J_bm(1) (J_bm(s) ~ J_bm(1) / s): A is
+    # -diag(m0, m0, I0)^-1 H_bm, J_bm(1) with H_b cut down to the base's own mass and
+    # inertia, so it points the same way and is larger by about the system's rotational
+    # inertia over the base's (1.2 for ffsr_default's heavy base, 3.7-4.4 for the light
+    # ones): neither trivially 0 nor a sign or frame error away.
+    j_bm = robot.coupling_matrix(qs, POSE[2])
+    inertia_ratio = (robot.momentum_matrices(qs, POSE[2])[0][..., 2, 2] / robot.base.inertia).max()
+    ratio = np.abs(limit[1e6]).max() / np.abs(j_bm).max()
+    assert 1.0 < ratio < 1.5 * inertia_ratio
+    assert np.sum(limit[1e6] * j_bm) > 0.9 * np.linalg.norm(limit[1e6]) * np.linalg.norm(j_bm)
     gap = {s: np.abs(m.generalized_jacobian(qs, POSE[2]) - j_m).max() for s, m in scaled.items()}
     assert gap[1e6] < 1e-5 * np.abs(j_m).max()
     assert gap[1e6] == pytest.approx(0.1 * gap[1e5], rel=1e-3)

@@ -326,4 +326,13 @@ class GraphPlanner:
 
 SHORTEST = GraphPlanner("shortest", PathCost("none", 1.0, 0.0))
 HYBRID_OPTIMAL = GraphPlanner("hybrid_optimal", PathCost("hybrid", 1.0, 2.0))
-MIN_DISTURBANCE = GraphPlanner("min_disturbance", PathCost("attitude", 0.05, 1.0))
+# min_disturbance's length term must stay small against |J_bw| (rad of base rotation per
+# rad of joint motion), or it prices length above the disturbance it is meant to
+# minimise. Both weights are absolute, so this is tuned to ffsr_default: its |J_bw| over
+# the paper grid lies in [0.029, 0.13], median 0.079 (a 1000 kg m^2 base), and 0.01 is
+# about a third of the smallest, an eighth of the median. (0.05, chosen for a 33 kg m^2
+# base whose |J_bw| was 0.40-0.75, was already above the smallest coupling here: the
+# planner then mostly shortened the path and disturbed the base as much as liu_apf.)
+MIN_DISTURBANCE_LENGTH_WEIGHT = 0.01
+MIN_DISTURBANCE = GraphPlanner("min_disturbance",
+                               PathCost("attitude", MIN_DISTURBANCE_LENGTH_WEIGHT, 1.0))

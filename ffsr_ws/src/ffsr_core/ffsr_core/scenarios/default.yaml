@@ -1,30 +1,43 @@
 # The suite's default scenario, mirroring the source paper's Figure 12: two
-# right-triangle obstacles above the base (upper left 0.6 m x 0.6 m, upper right) and a
-# start A and goal B given as end-effector points whose two inverse-kinematics branches
-# (planning.ik numbering: branch 1 with sin q2 > 0, branch 2 with sin q2 < 0; A1 -> B1
-# and A2 -> B2 keep the elbow) all lie in the joint ranges and in free cells.
+# right-triangle obstacles above the base (upper left 0.6 m x 0.6 m, upper right
+# 0.45 m x 0.45 m) and a start A and goal B given as end-effector points whose two
+# inverse-kinematics branches (planning.ik numbering: branch 1 with sin q2 > 0, branch 2
+# with sin q2 < 0; A1 -> B1 and A2 -> B2 keep the elbow) all lie in the joint ranges and
+# in free cells.
 #
 # Why it is as it is (the paper's coordinates are not available, so the scene was tuned
-# on ffsr_default, the suite's robot, until the paper's qualitative results hold; the
-# tests in test/test_planners.py assert each of them on this file):
-# - A sits under the upper-left triangle, B right of the base below the upper-right
-#   one: from A to B joint 1 turns by ~1.6 rad (branch 1) or ~1.1 rad (branch 2), far
-#   enough that where the arm is folded matters. The triangles' C-obstacles lie beside
-#   both branches' direct routes (the shortest paths touch them), so the potential
-#   fields' repulsion shapes their paths, and every A and B branch keeps > 0.2 rad of
-#   clearance, so no goal sits inside the repulsive range.
-# - Hot and cold zones: |J_bw| is largest with the arm stretched (q2 near 0 or 2 pi) and
-#   smallest folded (q2 near pi). Branch 2 (q2 ~ 4.5-5.2) runs nearer the stretched
-#   arm than branch 1 does: it is the branch through the hot zone, with the higher Eva
-#   for every planner.
+# on ffsr_default, the suite's robot with its 1000 kg, 1000 kg m^2 base, until the
+# paper's qualitative results hold; the tests in test/test_planners.py assert each of
+# them on this file):
+# - A sits at the upper left under the left triangle, 2.7 m from joint 1, B to the right
+#   below the right triangle, 2.4 m from it. The end effector arcs from A over the base to
+#   B (3.0-3.1 m of Cartesian path; min_disturbance's detour 4.2-4.4 m) and passes just
+#   under both triangles: the left one's C-obstacle cuts the straight joint-space line of
+#   both branches, the right one's comes within 0.01-0.02 rad of them, so the shortest
+#   paths hug both and the potential fields bend round them (~0.17 rad off the straight
+#   line). Both B branches keep > 0.2 rad of clearance, outside the fields' repulsive
+#   range (a goal inside it can stall the descent); A's branches start inside it
+#   (0.10 and 0.18 rad), which only pushes the first steps away.
+# - Hot and cold zones: |J_bw| is largest with the arm stretched and smallest folded,
+#   and for one end-effector point it grows with the elbow's height above the base (the
+#   arm's inertia about the base CoM). The route lies mostly to the right of joint 1:
+#   branch 2 keeps its elbow high (joint 1 from 2.46 to 1.41 rad), branch 1 lowers it to
+#   the right (joint 1 from 1.53 to 0.13 rad). Branch 2 is the branch through the hot
+#   zone, with the higher Eva for every planner (by 0.02-0.05). A is farther out than B
+#   so that this holds for min_disturbance too: its fold-swing-unfold paths (below) are
+#   mirror images on the two branches when A and B are at equal reach (then their Evas
+#   differ by ~0.002); here branch 1's longer joint-1 swing makes it fold deeper.
 # - hybrid_apf's coupling potential bends its path towards the folded arm: lower Eva
-#   than liu_apf and a slightly longer joint path (the end-effector path, closer to the
-#   base when the arm is folded, comes out about as long or shorter: the paper's path in
-#   metres is likely Cartesian, its robot's hot zone may lie the other way).
-# - min_disturbance folds the arm before swinging joint 1 on branch 1 (a long detour in
-#   joint space that rotates the base less), which no isotropic map can price.
-# - The upper-right triangle is 0.38 m: larger ones, placed where they shape the
-#   paths, cut off one of B's branches or trap a potential field near B.
+#   than liu_apf and a joint path 2-3 % longer. Its end-effector path stays within 1 %
+#   of liu_apf's, shorter on branch 1 and longer on branch 2 (the folded arm keeps the
+#   end effector nearer the base; the paper's longer path in metres is likely Cartesian,
+#   its robot's hot zone may lie the other way).
+# - min_disturbance folds the arm (q2 to ~2.6 on branch 1, ~3.9 on branch 2), swings
+#   joint 1 folded and unfolds at B: a joint path 2.5-3 times longer that turns the base
+#   ~40 % less than any other planner, which no isotropic map can price. (This needs its
+#   length term small against |J_bw|: graph_search.MIN_DISTURBANCE_LENGTH_WEIGHT.)
+# - Lower triangles bend the paths more but force the same detour on both branches,
+#   which shrinks the hot/cold margin; higher or smaller ones shape the paths less.
 # - samples_per_cell: conservative, so that a free cell is provably free for every
 #   configuration inside it: paths that hug the C-obstacles (shortest, hybrid_optimal)
 #   stay collision-free under a dense check against the polygons, not only on the grid.
@@ -36,12 +49,12 @@ base:
 grid:
   resolution: 0.01              # rad; ranges default to the robot's joint limits
 obstacles:
-  - id: upper_left              # right angle at (-1.29, 2.78), legs 0.6 m
-    polygon: [[-1.29, 2.78], [-0.69, 2.78], [-1.29, 3.38]]
-  - id: upper_right             # right angle at (1.73, 2.89), legs 0.38 m
-    polygon: [[1.35, 2.89], [1.73, 2.89], [1.73, 3.27]]
-start: {point: [-1.63, 2.35]}   # A
-goal: {point: [0.83, 2.23]}     # B
+  - id: upper_left              # right angle at (-0.9, 3.15), legs 0.6 m (right, up)
+    polygon: [[-0.9, 3.15], [-0.3, 3.15], [-0.9, 3.75]]
+  - id: upper_right             # right angle at (1.2, 3.2), legs 0.45 m (left, down)
+    polygon: [[1.2, 3.2], [0.75, 3.2], [1.2, 2.75]]
+start: {point: [-1.1, 2.95]}    # A
+goal: {point: [1.7, 2.2]}       # B
 maps:
   factor: joint_to_base_rotational
   scalar: sigma_max
