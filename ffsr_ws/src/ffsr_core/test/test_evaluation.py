@@ -7,6 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from ffsr_core.cspace.collision import robot_collides
+from ffsr_core.cspace.polygons import validate_polygons
 from ffsr_core.dynamics.base_motion import integrate_base_motion
 from ffsr_core.evaluation.metrics import PathMetrics, ScoreWeights, evaluate_path
 from ffsr_core.planning.paths import arc_length, cell_values, densify
@@ -28,7 +30,7 @@ def metrics(scenario):
 
 
 def test_fields_are_the_messages():
-    names = re.findall(r"^float64 (\w+)", MESSAGE.read_text(), re.MULTILINE)
+    names = re.findall(r"^(?:float64|bool) (\w+)", MESSAGE.read_text(), re.MULTILINE)
     assert [f.name for f in fields(PathMetrics)] == names
 
 
@@ -65,11 +67,17 @@ def test_disturbance_matches_the_integrator(scenario, metrics):
     # The base motion is timing-free: arc length serves as time.
     motion = integrate_base_motion(problem.model, (arc_length(dense), dense),
                                    problem.base_poses(dense[0]))
-    assert metrics.final_attitude_change == pytest.approx(motion.final_attitude_change, abs=1e-8)
-    assert metrics.peak_attitude_change == pytest.approx(motion.peak_attitude_change, abs=1e-8)
-    assert metrics.total_attitude_variation == pytest.approx(motion.total_attitude_variation, abs=1e-6)
-    assert metrics.peak_base_displacement == pytest.approx(motion.peak_base_displacement, abs=1e-8)
-    assert metrics.peak_attitude_change > 0.1  # this arm turns the base noticeably
+    # Relative tolerances: the quadrature and the integrator agree to ~1e-15 here, and a
+    # sign or frame error would be off by the order of the value itself. The total
+    # variation is summed over half-cell steps, the integrator's |theta0dot| continuously.
+    assert metrics.final_attitude_change == pytest.approx(motion.final_attitude_change, rel=1e-7)
+    assert metrics.peak_attitude_change == pytest.approx(motion.peak_attitude_change, rel=1e-7)
+    assert metrics.total_attitude_variation == pytest.approx(motion.total_attitude_variation,
+                                                             rel=1e-5)
+    assert metrics.peak_base_displacement == pytest.approx(motion.peak_base_displacement, rel=1e-7)
+    # The heavy base still turns noticeably (0.09 rad along this path), so the values
+    # compared are far from 0 and a relative check means something.
+    assert metrics.peak_attitude_change > 0.05 and metrics.peak_base_displacement > 0.02
 
 
 def test_comprehensive_score(scenario, metrics):
@@ -81,3 +89,24 @@ def test_comprehensive_score(scenario, metrics):
         w.eva * metrics.eva + w.length * metrics.cartesian_length / chord)
     heavier = evaluate_path(scenario, PATH, weights=ScoreWeights(eva=1.0, length=0.0))
     assert heavier.comprehensive_score == pytest.approx(metrics.eva)
+
+
+def test_collision_under_the_real_base_motion_is_seen_where_the_map_cannot(scenario):
+    """A small obstacle on the end effector's real route (the base turning as momentum
+    conservation makes it) but clear of every body at the map's base poses: free on
+    the map, a collision in motion."""
+    model, problem = scenario.robot, planning_problem(scenario)
+    path = densify(PATH, 0.005)
+    assert not evaluate_path(scenario, path).collides_in_motion
+    motion = integrate_base_motion(model, (np.linspace(0.0, 1.0, len(path)), path),
+                                   problem.base_poses(path[0]))
+    real_route = model.forward_kinematics(path, motion.base_poses).end_effector
+    planned_poses = problem.base_poses(path)
+    probe_shape = np.array([[-0.01, -0.01], [0.01, -0.01], [0.0, 0.01]])
+    probes = [real_route[k] + probe_shape for k in range(len(path) - 1, 0, -5)]
+    clear_on_map = [p for p in probes if not robot_collides(
+        model, path, planned_poses, validate_polygons([p])).any()]
+    assert clear_on_map, "the base turned too little to separate real and planned routes"
+    moved = scenario.with_obstacles(list(scenario.obstacles) + [{"id": "probe",
+                                                                 "polygon": clear_on_map[0]}])
+    assert evaluate_path(moved, path).collides_in_motion

@@ -19,3 +19,7 @@ float64 total_attitude_variation
 float64 peak_base_displacement
 # The paper's weighted comprehensive score of normalised length and Eva (lower is better).
 float64 comprehensive_score
+# Whether the robot touches an obstacle along the path with the base where momentum
+# conservation puts it (the obstruction map assumes one base attitude; this re-check
+# integrates it).
+bool collides_in_motion

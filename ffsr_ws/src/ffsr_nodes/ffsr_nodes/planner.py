@@ -177,6 +177,11 @@ class Planner(Node):
             f'{result.goal_branch}, {len(result.path)} path points, trajectory '
             f'{result.trajectory.duration:.2f} s, eva {m.eva:.4f}, peak attitude change '
             f'{m.peak_attitude_change:.4f} rad, planned in {result.planning_time:.3f} s')
+        if m.collides_in_motion:
+            self.get_logger().warning(
+                f'{response.plan_id}: free on the map, but the robot touches an obstacle once '
+                'the base turns as momentum conservation makes it (metrics.collides_in_motion); '
+                'a planner that disturbs the base less (min_disturbance) may avoid it')
         return response
 
     def _fail(self, response, status: PlanStatus, message: str):

@@ -26,6 +26,10 @@ Field names follow ffsr_msgs/msg/PathMetrics.msg.
   >= 1 per unit weight), with w_eva = 0.8, w_length = 0.2: Eva dominates, as in the
   paper's figures (0.8537 vs 0.7148 for Eva 0.7625 vs 0.5843 with lengths within 3 %).
   Lower is better.
+- ``collides_in_motion``: whether the robot touches an obstacle along the path with the
+  base where momentum conservation really puts it (the integrated attitude above, not
+  the one attitude the 2-D obstruction map assumes; docs/physics.md section 4's caveat).
+  A path can be free on the map and still collide here; the grid cannot see it.
 """
 
 from __future__ import annotations
@@ -34,6 +38,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ffsr_core.cspace.collision import robot_collides
 from ffsr_core.dynamics.base_motion import attitude_change_along_path
 from ffsr_core.planning.paths import (CHECK_STEP_CELLS, cell_values, densify, interpolate,
                                       resample)
@@ -66,8 +71,9 @@ class PathMetrics:
     total_attitude_variation: float
     peak_base_displacement: float
     comprehensive_score: float
+    collides_in_motion: bool
 
-    def as_dict(self) -> dict[str, float]:
+    def as_dict(self) -> dict[str, float | bool]:
         return asdict(self)
 
 
@@ -117,6 +123,8 @@ def path_metrics(problem: PlanningProblem, path, weights: ScoreWeights = ScoreWe
         total_attitude_variation=float(np.sum(np.abs(np.diff(poses[:, 2])))),
         peak_base_displacement=float(np.max(np.linalg.norm(poses[:, :2] - poses[0, :2], axis=-1))),
         comprehensive_score=comprehensive_score(eva, cartesian, chord, weights),
+        collides_in_motion=bool(np.any(robot_collides(
+            model, dense, poses, problem.maps.polygons, problem.maps.options.link_geometry))),
     )
 
 
