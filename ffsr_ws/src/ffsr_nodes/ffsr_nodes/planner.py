@@ -20,10 +20,12 @@ from __future__ import annotations
 import itertools
 import math
 import threading
+import time
 import traceback
 import uuid
 
-from ffsr_core import PLANNERS, PlanStatus, load_robot, plan
+from ffsr_core import PLANNERS, PlanStatus, load_robot, plan, planning_problem
+from ffsr_core.planning.interface import prepare_planners
 from ffsr_core.planning.trajectory import (DEFAULT_ACCELERATION_LIMIT, DEFAULT_SAMPLE_TIME,
                                            DEFAULT_SMOOTHING, DEFAULT_VELOCITY_LIMIT)
 from ffsr_msgs.msg import MapInfo, Plan
@@ -109,12 +111,19 @@ class Planner(Node):
             self.get_logger().error(f'cannot use maps #{info.map_id}: {err}')
             return
         was_ready = self.ready is not None
-        self.ready = (info.header, info.map_id, scenario_on_maps(self.scenario, model, maps), maps)
+        scenario = scenario_on_maps(self.scenario, model, maps)
+        self.ready = (info.header, info.map_id, scenario, maps)
         grid = maps.grid
         self.get_logger().info(
             f'maps #{info.map_id}: {grid.shape[0]}x{grid.shape[1]} cells, robot {info.robot}, '
             f'{len(maps.polygons)} obstacles, {info.obstructed_cells} obstructed cells'
             + ('' if was_ready else '; ready to plan'))
+        # Build the planners' per-maps caches (search graphs, field layers) now, in this
+        # callback group, so the first query on new maps is as fast as the others.
+        started = time.perf_counter()
+        prepare_planners(planning_problem(scenario, maps))
+        self.get_logger().info(f'maps #{info.map_id}: planners prepared in '
+                               f'{time.perf_counter() - started:.2f} s')
 
     # ------------------------------------------------------------- service
     def _plan_path(self, request, response):
