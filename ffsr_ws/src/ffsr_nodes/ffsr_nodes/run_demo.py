@@ -52,7 +52,8 @@ from ffsr_nodes.conversions import to_seconds
 NODES = ('obstacle_input', 'map_server', 'planner', 'simulator')
 RECORDER = 'bag_recorder'
 PARAMS_FILE = 'ffsr_params.yaml'   # installed in share/ffsr_nodes/config
-# A domain id range of its own (the tests take 101..199); Fast DDS allows up to 232.
+# Without ROS_DOMAIN_ID set (scripts/run_main.sh sets a free one), a domain id from a
+# range of its own (the tests take 101..199); Fast DDS allows up to 232.
 DOMAIN_IDS = range(200, 233)
 STARTUP_TIMEOUT = 60.0     # s for the nodes, the planning service and the recorder
 MAP_TIMEOUT = 120.0        # s for the map server's first maps
@@ -158,7 +159,7 @@ class Demo:
         self.dir = run_folder(args.output)
         self.bag = self.dir / 'bag'
         (self.dir / 'logs').mkdir()
-        self.domain_id = random.choice(DOMAIN_IDS)
+        self.domain_id = int(os.environ.get('ROS_DOMAIN_ID') or random.choice(DOMAIN_IDS))
         # This process joins the same domain (rclpy.init) and discovery range.
         os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
         os.environ.pop('ROS_LOCALHOST_ONLY', None)
