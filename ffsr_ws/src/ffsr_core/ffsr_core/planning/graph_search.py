@@ -11,17 +11,21 @@ direction-aware, which no isotropic map can be).
 
 Graph: one node per free cell; edges to the 16 neighbours (every primitive offset with
 components in {-2..2}: 8-connected plus the knight moves), periodic joints wrapping. An
-edge exists only when every cell its straight segment may touch is free (paths.step_cells,
-no corner cutting). Edge weights are the cost integrand at the segment's ends averaged,
-times the step. The graph is built once per maps object and cost (problem.cached) and
-searched with scipy.sparse.csgraph.dijkstra from the start cell.
+edge exists only when every cell its straight segment touches is free (paths.segment_cells,
+the exact check every path gets: no corner cutting). Edge weights are the cost integrand
+at the segment's ends averaged, times the step. The graph is built once per maps object
+and cost (problem.cached) and searched with scipy.sparse.csgraph.dijkstra from the start
+cell.
 
 Any-angle shortcutting afterwards: from each kept vertex the farthest later vertex
 reachable in a straight line is found by galloping then bisection over the vertices; a
-shortcut is taken only when its segment stays in free cells (paths.path_is_free) and
+shortcut is taken only when its segment stays in free cells (paths.segments_free) and
 does not cost more than the path it replaces (for ``shortest`` a free straight line
-always wins). Path costs are sums over half-cell steps priced at their midpoints, with
-H and J_bw read in the midpoint's cell (J_bw at the cell centres is cached per maps).
+always wins). The galloping candidates are tested in one batch and the search replayed
+on the verdicts; with a coupling term the cost test goes first (it is the one that
+fails), with length alone the free-cell test. Path costs are sums over half-cell steps
+priced at their midpoints, with H and J_bw read in the midpoint's cell (J_bw at the cell
+centres is cached per maps, joint by joint).
 
 Continuous refinement last (``refine``): the grid's 16 directions make a gently curving
 optimum cost up to a few per cent more than it should, which a continuous path (a
@@ -39,9 +43,8 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from ffsr_core.planning.paths import (CHECK_STEP_CELLS, cell_of, cell_values, densify,
-                                      path_is_free, segment_points, segments_free, step_cells,
-                                      unwrap_periodic)
+from ffsr_core.planning.paths import (CHECK_STEP_CELLS, cell_of, densify,
+                                      segment_cells, segments_free, unwrap_periodic, wrap_index)
 from ffsr_core.planning.problem import PlanningProblem, cached
 from ffsr_core.planning.status import PlanningError, PlanStatus
 
@@ -75,28 +78,79 @@ class PathCost:
         """Cost of every step of polylines (..., N, n), (..., N - 1). Steps are priced
         at their midpoints, so densify first (path_cost, segment_costs do)."""
         path = np.asarray(path, dtype=float)
-        delta = np.diff(path, axis=-2)
-        length = np.linalg.norm(delta, axis=-1)
+        return self._axis_step_costs(problem, [path[..., k] for k in range(path.shape[-1])])
+
+    def _axis_step_costs(self, problem: PlanningProblem, axes) -> np.ndarray:
+        """step_costs of polylines given joint by joint: axes[k] (..., N) holds joint k's
+        angles (contiguous per joint: the look-ups are cheaper than on (..., N, n))."""
+        delta = [x[..., 1:] - x[..., :-1] for x in axes]
+        squares = delta[0] * delta[0]
+        for d in delta[1:]:
+            squares = squares + d * d
+        length = np.sqrt(squares)
         cost = self.length_weight * length
         if self.coupling_weight == 0 or self.term == "none":
             return cost
-        middle = 0.5 * (path[..., 1:, :] + path[..., :-1, :])
+        grid = problem.grid
+        cells = None
+        for k, x in enumerate(axes):
+            middle = 0.5 * (x[..., 1:] + x[..., :-1])
+            index = wrap_index(grid, k, np.floor((middle - grid.lower[k]) / grid.resolution[k])
+                               .astype(np.int64))
+            cells = index if cells is None else cells * grid.shape[k] + index
         if self.term == "hybrid":
-            extra = cell_values(problem.grid, problem.maps.hybrid, middle) * length
+            extra = np.asarray(problem.maps.hybrid).reshape(-1)[cells] * length
         else:
-            jacobian = problem.attitude_jacobian.reshape(-1, delta.shape[-1])[cell_of(problem.grid, middle)]
-            extra = np.abs(np.sum(jacobian * delta, axis=-1))
+            columns = problem.attitude_columns
+            rate = columns[0][cells] * delta[0]
+            for column, d in zip(columns[1:], delta[1:]):
+                rate = rate + column[cells] * d
+            extra = np.abs(rate)
         return cost + self.coupling_weight * extra
 
     def path_cost(self, problem: PlanningProblem, path) -> float:
         """J of a polyline (N, n) (inf through an obstructed cell of the hybrid term)."""
+        path = np.asarray(path, dtype=float)
+        if len(path) == 2:
+            return float(self.straight_costs(problem, path[:1], path[1:])[0])
         dense = densify(path, CHECK_STEP_CELLS * problem.grid.resolution)
         return float(np.sum(self.step_costs(problem, dense)))
 
+    def straight_costs(self, problem: PlanningProblem, starts, ends) -> np.ndarray:
+        """path_cost of each two-row path starts[m] -> ends[m] (M, n), priced together:
+        (M,). Each is cut as densify cuts it, joint by joint, into one array (the steps
+        from one segment's end to the next's start are priced too, and dropped)."""
+        starts, ends = np.asarray(starts, dtype=float), np.asarray(ends, dtype=float)
+        delta = ends - starts
+        max_step = CHECK_STEP_CELLS * problem.grid.resolution
+        pieces = np.maximum(1, np.ceil(np.max(np.abs(delta) / max_step, axis=-1) - 1e-12)
+                            ).astype(np.int64)
+        if len(starts) == 1:
+            frac = np.arange(pieces[0]) / pieces[0]
+            axes = [np.append(starts[0, k] + frac * delta[0, k], ends[0, k])
+                    for k in range(starts.shape[1])]
+            return np.array([np.sum(self._axis_step_costs(problem, axes))])
+        rows = pieces + 1
+        offsets = np.cumsum(rows) - rows
+        seg = np.repeat(np.arange(len(starts)), rows)
+        rank = np.arange(int(rows.sum())) - offsets[seg]
+        frac = rank / pieces[seg]
+        last = rank == pieces[seg]
+        axes = [np.where(last, ends[seg, k], starts[seg, k] + frac * delta[seg, k])
+                for k in range(starts.shape[1])]
+        steps = self._axis_step_costs(problem, axes)
+        return np.array([np.sum(steps[o:o + p]) for o, p in zip(offsets.tolist(), pieces.tolist())])
+
     def segment_costs(self, problem: PlanningProblem, starts, ends) -> np.ndarray:
-        """J of each straight segment starts[i] -> ends[i] (..., n), (...)."""
-        points = segment_points(starts, ends, CHECK_STEP_CELLS * problem.grid.resolution)
-        return np.sum(self.step_costs(problem, points), axis=-1)
+        """J of each straight segment starts[i] -> ends[i] (..., n), (...): all cut into
+        the same number of steps (paths.segment_points), the longest into half cells."""
+        starts, ends = np.asarray(starts, dtype=float), np.asarray(ends, dtype=float)
+        delta = ends - starts
+        max_step = CHECK_STEP_CELLS * problem.grid.resolution
+        pieces = max(1, int(np.ceil(np.max(np.abs(delta) / max_step, initial=0.0) - 1e-12)))
+        t = np.linspace(0.0, 1.0, pieces + 1)
+        axes = [starts[..., k, None] + t * delta[..., k, None] for k in range(starts.shape[-1])]
+        return np.sum(self._axis_step_costs(problem, axes), axis=-1)
 
 
 def neighbour_offsets(n_joints: int, radius: int = NEIGHBOUR_RADIUS) -> np.ndarray:
@@ -112,10 +166,10 @@ def neighbour_offsets(n_joints: int, radius: int = NEIGHBOUR_RADIUS) -> np.ndarr
 
 def edge_footprint(offset: np.ndarray) -> np.ndarray:
     """Cells (F, n), relative to the source cell, that the straight segment between two
-    cell centres ``offset`` apart may touch (with the source and target cells)."""
-    pieces = int(np.ceil(np.max(np.abs(offset)) / CHECK_STEP_CELLS))
-    u = 0.5 + np.linspace(0.0, 1.0, pieces + 1)[:, None] * offset
-    return np.unique(step_cells(u).reshape(-1, offset.size), axis=0)
+    cell centres ``offset`` apart touches (with the source and target cells)."""
+    centre = np.full((1, offset.size), 0.5)
+    cells, _ = segment_cells(centre, centre + offset)
+    return np.unique(cells.reshape(-1, offset.size), axis=0)
 
 
 @dataclass(frozen=True)
@@ -197,23 +251,52 @@ def cell_path(graph: SearchGraph, start_cell: int, goal_cell: int) -> np.ndarray
 
 def shortcut(problem: PlanningProblem, cost: PathCost, path: np.ndarray) -> np.ndarray:
     """Any-angle string pulling of a polyline (N, n): the kept vertices (module doc)."""
-    grid, free = problem.grid, problem.free
+    grid, free, radius = problem.grid, problem.free, problem.free_radius
     cumulative = np.concatenate(([0.0], np.cumsum(cost.segment_costs(problem, path[:-1], path[1:]))))
+    # Both tests are pure, so their order only changes the time: with a coupling term the
+    # cost test is the one that fails (a path priced by direction bends to stay cheap),
+    # with length alone it hardly ever does.
+    cost_first = cost.term != "none" and cost.coupling_weight > 0
 
-    def straight(i: int, j: int) -> bool:
-        segment = path[[i, j]]
-        return path_is_free(grid, free, segment) and \
-            cost.path_cost(problem, segment) <= cumulative[j] - cumulative[i] + 1e-12
+    def cheap(i: int, js: np.ndarray) -> np.ndarray:
+        return cost.straight_costs(problem, np.broadcast_to(path[i], (js.size, path.shape[1])),
+                                   path[js]) <= cumulative[js] - cumulative[i] + 1e-12
+
+    def clear(i: int, js: np.ndarray) -> np.ndarray:
+        return segments_free(grid, free, np.broadcast_to(path[i], (js.size, path.shape[1])),
+                             path[js], radius)
+
+    def straight(i: int, js: np.ndarray) -> np.ndarray:
+        """Whether i -> j is a shortcut, for js in order, up to the first that is not
+        (the rest False, untested)."""
+        verdict = np.zeros(js.size, bool)
+        first, second = (cheap, clear) if cost_first else (clear, cheap)
+        passed = first(i, js)
+        upto = int(np.argmin(passed)) if not passed.all() else js.size
+        if upto:
+            passed = second(i, js[:upto])
+            upto = int(np.argmin(passed)) if not passed.all() else upto
+            verdict[:upto] = True
+        return verdict
 
     kept, i, last = [0], 0, len(path) - 1
     while i < last:
-        good, step = i + 1, 1
-        while good + step <= last and straight(i, good + step):
+        # Galloping: i + 2, i + 4, i + 8, ... while straight (tested in one batch, then
+        # replayed), then bisection between the last good and the first bad vertex.
+        good, step, gallop = i + 1, 1, []
+        while good + step <= last:
+            gallop.append(good + step)
             good, step = good + step, 2 * step
+        good, step = i + 1, 1
+        if gallop:
+            for ok in straight(i, np.array(gallop)):
+                if not ok:
+                    break
+                good, step = good + step, 2 * step
         bad = min(good + step, last + 1)
         while bad - good > 1:
             middle = (good + bad) // 2
-            if straight(i, middle):
+            if straight(i, np.array([middle]))[0]:
                 good = middle
             else:
                 bad = middle
@@ -234,7 +317,7 @@ def refine(problem: PlanningProblem, cost: PathCost, path: np.ndarray) -> np.nda
     of the spacing, so fine spacings alone would take very many sweeps to bend a
     path.) Returns the refined vertices; J never increases.
     """
-    grid, free = problem.grid, problem.free
+    grid, free, radius = problem.grid, problem.free, problem.free_radius
     points = np.asarray(path, dtype=float)
     n = points.shape[1]
     eye = np.eye(n) * float(np.min(grid.resolution))
@@ -257,18 +340,22 @@ def refine(problem: PlanningProblem, cost: PathCost, path: np.ndarray) -> np.nda
                     continue
                 q = points[i]
                 shifted = local_cost(i, q + np.concatenate((eye, -eye))[:, None, :])
-                gradient = (shifted[:n] - shifted[n:]).T
                 # A probe in an obstructed cell (hybrid cost inf) gives no direction.
-                gradient = np.where(np.isfinite(gradient), gradient, 0.0)
+                plus, minus = shifted[:n], shifted[n:]
+                probed = np.isfinite(plus) & np.isfinite(minus)
+                gradient = np.subtract(plus, minus, out=np.zeros(plus.shape), where=probed).T
                 norm = np.linalg.norm(gradient, axis=-1, keepdims=True)
                 trial = q - step * gradient / np.where(norm > 0, norm, 1.0)
                 costs = local_cost(i, np.stack((trial, q)))
-                better = (norm[:, 0] > 0) & (costs[0] < costs[1])
-                ends = segments_free(grid, free, np.concatenate((points[i - 1], trial)),
-                                     np.concatenate((trial, points[i + 1])))
-                better &= ends[:i.size] & ends[i.size:]
-                points[i[better]] = trial[better]
-                moved |= bool(better.any())
+                better = np.flatnonzero((norm[:, 0] > 0) & (costs[0] < costs[1]))
+                if better.size:
+                    # Only the cheaper trials need the free-cell check (it is per segment).
+                    moving, to = i[better], trial[better]
+                    ends = segments_free(grid, free, np.concatenate((points[moving - 1], to)),
+                                         np.concatenate((to, points[moving + 1])), radius)
+                    better = better[ends[:better.size] & ends[better.size:]]
+                    points[i[better]] = trial[better]
+                    moved |= bool(better.size)
             if not moved:
                 step *= 0.5
                 if step < spacing / 64.0:
@@ -289,8 +376,10 @@ class GraphPlanner:
     cost: PathCost
 
     def prepare(self, problem: PlanningProblem, **options) -> None:
-        """Build (and cache) the search graph for these maps ahead of the first query."""
+        """Build (and cache) the search graph and the free radius (the free-cell check's
+        shortcut) for these maps ahead of the first query."""
         search_graph(problem, self.cost_for(options))
+        _ = problem.free_radius  # cached per maps
 
     def path_cost(self, problem: PlanningProblem, path, **options) -> float:
         """This planner's objective J for any path (N, n)."""

@@ -4,12 +4,19 @@ A path is an (N, n) array of joint angles in rad, in order. Periodic joints are 
 continuous (unwrapped: a path may run past 2 pi) so that straight segments between
 rows are the motions meant; the grid look-ups wrap them.
 
-Free-cell check: a step shorter than one cell per axis crosses at most one grid line
-per axis, so the cells it passes through follow from the order of its crossing times
-(step_cells); all must be free. This is exact, so it does not depend on how finely a
-segment was cut, except at cell corners, where a step passing exactly through one
-touches every cell around it (no corner cutting). Any segment is checked by cutting
-it into steps of at most half a cell first.
+Free-cell check (segment_cells): a straight segment touches every cell whose closed
+box, widened by LINE_TOLERANCE cells on each side, it meets. So a segment through a
+cell corner touches every cell around that corner (no corner cutting), one along a grid
+line touches the cells on both sides, and coordinates a rounding error away from a
+grid line (51.00000000000001) count as on it. The cells are found by an exact grid
+traversal in cell coordinates, vectorised over segments: the cells around the start,
+then one slice of cells each time the segment enters a new cell index along some axis.
+The verdict is a property of the segment as a set of points, so it does not depend on
+how the segment is cut: a polyline's verdict is that of its segments, whatever points
+it has on the way. On a non-periodic axis the range is closed (within LINE_TOLERANCE);
+periodic axes wrap. With a free-radius layer (PlanningProblem.free_radius) a segment far
+enough from every obstructed cell is known free without the traversal; the verdict is
+the same.
 """
 
 from __future__ import annotations
@@ -20,10 +27,12 @@ import numpy as np
 
 from ffsr_core.cspace.grid import JointGrid
 
-# Densify to this fraction of a cell before a free-cell check (< 1 is required).
+# Steps of at most this fraction of a cell: the rows of a returned path (interface) and
+# the samples that path costs are priced at (graph_search). The free-cell check does not
+# need it: it is exact for segments of any length.
 CHECK_STEP_CELLS = 0.5
-# Grid-line crossing times (fractions of a step) closer than this count as simultaneous.
-CROSSING_TIE = 1e-9
+# A coordinate within this many cells of a grid line is on it (touches both sides).
+LINE_TOLERANCE = 1e-9
 
 
 def joint_steps(path: np.ndarray) -> np.ndarray:
@@ -69,23 +78,27 @@ def grid_coordinates(grid: JointGrid, q) -> np.ndarray:
     return (np.asarray(q, dtype=float) - grid.lower) / grid.resolution
 
 
-def _flat_cells(grid: JointGrid, cells: np.ndarray):
-    """Flat indices (...) of integer cells (..., n), periodic axes wrapped, and a mask
-    of those inside the grid (non-periodic indices out of range are invalid)."""
-    shape = np.asarray(grid.shape)
-    cells = np.where(grid.periodic, np.mod(cells, shape), cells)
-    inside = np.all((cells >= 0) & (cells < shape), axis=-1)
-    cells = np.clip(cells, 0, shape - 1)
-    return np.ravel_multi_index(tuple(np.moveaxis(cells, -1, 0)), grid.shape), inside
+def wrap_index(grid: JointGrid, k: int, index: np.ndarray) -> np.ndarray:
+    """Integer indices of axis k wrapped (periodic) or clipped to its cells."""
+    count = grid.shape[k]
+    if grid.periodic[k]:
+        return np.mod(index, count)
+    return np.minimum(np.maximum(index, 0), count - 1)
+
+
+def _flat_index(grid: JointGrid, cells: np.ndarray) -> np.ndarray:
+    """Flat indices (...) of integer cells (..., n): periodic axes wrapped, the others
+    clipped to their range."""
+    flat = wrap_index(grid, 0, cells[..., 0])
+    for k in range(1, grid.n_joints):
+        flat = flat * grid.shape[k] + wrap_index(grid, k, cells[..., k])
+    return flat
 
 
 def cell_of(grid: JointGrid, q) -> np.ndarray:
     """Flat cell index (...) of configurations q (..., n); an angle exactly on a
     non-periodic upper bound falls in the last cell, angles beyond are clipped."""
-    cells = np.floor(grid_coordinates(grid, q)).astype(np.int64)
-    shape = np.asarray(grid.shape)
-    cells = np.where(grid.periodic, cells, np.clip(cells, 0, shape - 1))
-    return _flat_cells(grid, cells)[0]
+    return _flat_index(grid, np.floor(grid_coordinates(grid, q)).astype(np.int64))
 
 
 def cell_values(grid: JointGrid, layer: np.ndarray, q) -> np.ndarray:
@@ -95,7 +108,9 @@ def cell_values(grid: JointGrid, layer: np.ndarray, q) -> np.ndarray:
 
 def interpolate(grid: JointGrid, fields: np.ndarray, q) -> np.ndarray:
     """Multilinear interpolation between cell centres of fields (F, *grid.shape) at
-    q (..., n): (..., F). Periodic axes wrap; the others clamp at the outer centres."""
+    q (..., n): (..., F). Periodic axes wrap; the others clamp at the outer centres.
+    Infinite values (a clearance layer without obstacles) stay infinite where they
+    weigh in; a centre of weight 0 adds nothing, whatever its value (not inf * 0)."""
     q = np.asarray(q, dtype=float)
     u = grid_coordinates(grid, q) - 0.5
     shape = np.asarray(grid.shape)
@@ -103,59 +118,150 @@ def interpolate(grid: JointGrid, fields: np.ndarray, q) -> np.ndarray:
     base = np.floor(u).astype(np.int64)
     frac = u - base
     flat = fields.reshape(fields.shape[0], -1)
-    result = 0.0
+    result = np.zeros(q.shape[:-1] + (fields.shape[0],))
     for corner in product((0, 1), repeat=grid.n_joints):
         corner = np.asarray(corner)
-        cells = base + corner
-        cells = np.where(grid.periodic, cells, np.minimum(cells, shape - 1))
-        weight = np.prod(np.where(corner, frac, 1.0 - frac), axis=-1)
-        result = result + weight[..., None] * flat[:, _flat_cells(grid, cells)[0]].T
+        weight = np.prod(np.where(corner, frac, 1.0 - frac), axis=-1)[..., None]
+        values = flat[:, _flat_index(grid, base + corner)].T
+        result += np.multiply(weight, values, out=np.zeros(result.shape), where=weight > 0)
     return result
 
 
-def step_cells(u: np.ndarray) -> np.ndarray:
-    """Integer cells (..., S, 2^n, n) each step of polylines in continuous cell
-    coordinates u (..., S + 1, n) passes through; steps must be shorter than one cell
-    per axis (module doc).
+def _index_span(u: np.ndarray, tolerance: float = LINE_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
+    """Lowest and highest cell index (same shape as u) whose closed cell, widened by
+    ``tolerance``, holds coordinate u: equal off grid lines, m - 1 and m on line m."""
+    return (np.ceil(u - 1.0 - tolerance).astype(np.int64),
+            np.floor(u + tolerance).astype(np.int64))
 
-    Slot c of the 2^n holds the cell reached after crossing the grid lines of the axes
-    in corner pattern c, when the step crosses them before the others (the exact order
-    of its crossing times); slots the step never reaches repeat its start cell. Crossing
-    times within CROSSING_TIE of each other count as both orders, so a step through a
-    cell corner touches all cells at that corner (no corner cutting).
+
+def _segment_spans(a: np.ndarray, b: np.ndarray):
+    """The rows of segment_cells as index spans, axis by axis: (lows, highs, owner),
+    lows[k], highs[k] (K,) and owner (K,); row r stands for the cells with
+    lows[k][r] <= index_k <= highs[k][r] on every axis k."""
+    count, n = a.shape
+    delta = b - a
+    low_a, high_a = _index_span(a)
+    low_b, high_b = _index_span(b)
+    # Entries per segment and axis: a rising coordinate raises its highest index, a
+    # falling one lowers its lowest (the other difference is then <= 0).
+    entries = np.maximum(high_b - high_a, 0) + np.maximum(low_a - low_b, 0)
+    totals = entries.sum(axis=0)
+    rising = delta > 0
+    # Entry r (from 0) on axis k reaches index first + step * r, whose widened box
+    # [m - tol, m + 1 + tol] starts at index + edge.
+    step = np.where(rising, 1, -1)
+    first = np.where(rising, high_a + 1, low_a - 1)
+    edge = np.where(rising, -LINE_TOLERANCE, 1.0 + LINE_TOLERANCE)
+    lows = [[low_a[:, k]] for k in range(n)]
+    highs = [[high_a[:, k]] for k in range(n)]
+    owners = [np.arange(count)]
+    for k in range(n):
+        total = int(totals[k])
+        if total == 0:
+            continue
+        if count == 1:
+            seg = np.zeros(total, dtype=np.int64)
+            rank = np.arange(total)
+        else:
+            seg = np.repeat(np.arange(count), entries[:, k])
+            rank = np.arange(total) - np.repeat(np.cumsum(entries[:, k]) - entries[:, k],
+                                                entries[:, k])
+        index = first[seg, k] + step[seg, k] * rank
+        t = (index + edge[seg, k] - a[seg, k]) / delta[seg, k]
+        t = np.minimum(np.maximum(t, 0.0), 1.0)
+        for j in range(n):
+            if j == k:
+                lows[j].append(index)
+                highs[j].append(index)
+            else:
+                low, high = _index_span(a[seg, j] + t * delta[seg, j], 2.0 * LINE_TOLERANCE)
+                lows[j].append(low)
+                highs[j].append(high)
+        owners.append(seg)
+    if len(owners) == 1:
+        return [low[0] for low in lows], [high[0] for high in highs], owners[0]
+    return ([np.concatenate(low) for low in lows], [np.concatenate(high) for high in highs],
+            np.concatenate(owners))
+
+
+def segment_cells(a, b) -> tuple[np.ndarray, np.ndarray]:
+    """Integer cells touched by the straight segments a -> b (S, n), given in continuous
+    cell coordinates (module doc), not wrapped or clipped to any grid.
+
+    Returns (cells (K, 2^n, n), owner (K,)): row r holds cells touched by segment
+    owner[r] (repeats allowed), and every touched cell is in some row of its segment.
+    One row per segment for the cells around its start, then one per entry: when the
+    segment's coordinate on axis k reaches the widened box of a new index m, the slice
+    {m on axis k} x (the indices every other axis touches at that moment) is new. Exits
+    add nothing, and the cells at the end have been entered by then, so this is the
+    whole set. At an entry the other axes are read with twice the tolerance: through a
+    corner two axes enter at the same moment, each exactly on the other's widened
+    boundary, where rounding would otherwise decide (so a cell the segment passes
+    within 2 LINE_TOLERANCE of may count too; within LINE_TOLERANCE always does).
     """
-    a, b = u[..., :-1, :], u[..., 1:, :]
-    start, end = np.floor(a).astype(np.int64), np.floor(b).astype(np.int64)
-    changes = start != end
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t = np.where(changes, (np.maximum(start, end) - a) / (b - a), np.inf)
-    corners = np.array(list(product((False, True), repeat=u.shape[-1])))
-    crossed = corners & changes[..., None, :]
-    uncrossed = ~corners & changes[..., None, :]
-    last_in = np.max(np.where(crossed, t[..., None, :], -np.inf), axis=-1)
-    first_out = np.min(np.where(uncrossed, t[..., None, :], np.inf), axis=-1)
-    cells = np.where(crossed, end[..., None, :], start[..., None, :])
-    return np.where((last_in <= first_out + CROSSING_TIE)[..., None], cells, start[..., None, :])
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    lows, highs, owner = _segment_spans(a, b)
+    low, high = np.stack(lows, axis=-1), np.stack(highs, axis=-1)
+    corners = np.array(list(product((0, 1), repeat=a.shape[1])), dtype=np.int64)
+    return low[:, None, :] + corners * (high - low)[:, None, :], owner
 
 
-def touched_cells(grid: JointGrid, points) -> tuple[np.ndarray, np.ndarray]:
-    """Flat indices (..., S, 2^n) of the cells each step of polylines (..., S + 1, n)
-    may touch (steps shorter than a cell per axis), and whether each lies in the grid.
-    A point exactly on the upper bound of a non-periodic axis belongs to its last cell."""
-    u = grid_coordinates(grid, points)
-    top = np.asarray(grid.shape, dtype=float)
-    u = np.where(~grid.periodic & (u == top), np.nextafter(top, 0.0), u)
-    return _flat_cells(grid, step_cells(u))
+def segments_free(grid: JointGrid, free: np.ndarray, starts, ends, radius=None) -> np.ndarray:
+    """(...) True where the straight segment starts -> ends (..., n) rad stays in free
+    cells (``free``: bool layer of grid.shape) and inside the joint ranges; exact for
+    any segment length (module doc).
+
+    ``radius`` (optional, PlanningProblem.free_radius of the same layer) only saves
+    time: a segment whose start cell has every cell within ceil(extent) + 2 of it free
+    (extent: its largest per-axis length, in cells) touches no other cells, so it needs
+    no traversal."""
+    starts = np.asarray(starts, dtype=float)
+    ends = np.asarray(ends, dtype=float)
+    if starts.shape != ends.shape:
+        starts, ends = np.broadcast_arrays(starts, ends)
+    lead, n = starts.shape[:-1], starts.shape[-1]
+    a = grid_coordinates(grid, starts).reshape(-1, n)
+    b = grid_coordinates(grid, ends).reshape(-1, n)
+    ok = np.isfinite(a).all(axis=-1) & np.isfinite(b).all(axis=-1)
+    for k in range(n):
+        if not grid.periodic[k]:
+            ok &= (np.minimum(a[:, k], b[:, k]) >= -LINE_TOLERANCE) & \
+                (np.maximum(a[:, k], b[:, k]) <= grid.shape[k] + LINE_TOLERANCE)
+    if not ok.all():
+        a[~ok], b[~ok] = 0.0, 0.0
+    if radius is not None:
+        extent = np.max(np.abs(b - a), axis=-1)
+        start_cells = _flat_index(grid, np.floor(a).astype(np.int64))
+        clear = ok & (radius.reshape(-1)[start_cells] > np.ceil(extent) + 2)
+        if clear.any():
+            result = ok.copy()
+            rest = np.flatnonzero(ok & ~clear)
+            if rest.size:
+                result[rest] = segments_free(grid, free, starts.reshape(-1, n)[rest],
+                                             ends.reshape(-1, n)[rest])
+            return result.reshape(lead)
+    lows, highs, owner = _segment_spans(a, b)
+    # Flat indices of the 2^n corner cells of every row, broadcast axis by axis; an
+    # index just past a closed range's end (its last line) is its end cell.
+    rows = len(owner)
+    flat = np.zeros(rows, dtype=np.int64)
+    for k in range(n):
+        pair = np.stack((wrap_index(grid, k, lows[k]), wrap_index(grid, k, highs[k])), axis=-1)
+        flat = flat[..., None] * grid.shape[k] + pair.reshape((rows,) + (1,) * k + (2,))
+    blocked = ~np.all(free.reshape(-1)[flat.reshape(rows, -1)], axis=-1)
+    ok[owner[blocked]] = False
+    return ok.reshape(lead)
 
 
-def path_is_free(grid: JointGrid, free: np.ndarray, path) -> bool:
-    """True when every straight segment of ``path`` stays in free cells (``free``: bool
-    layer of grid.shape) and inside the joint ranges."""
+def path_is_free(grid: JointGrid, free: np.ndarray, path, radius=None) -> bool:
+    """True when every straight segment of ``path`` (N, n) stays in free cells (``free``:
+    bool layer of grid.shape) and inside the joint ranges (a single row: its point).
+    ``radius``: as for segments_free."""
     path = np.atleast_2d(np.asarray(path, dtype=float))
     if len(path) == 1:
         path = np.vstack((path, path))
-    cells, inside = touched_cells(grid, densify(path, CHECK_STEP_CELLS * grid.resolution))
-    return bool(np.all(inside) and np.all(free.reshape(-1)[cells]))
+    return bool(np.all(segments_free(grid, free, path[:-1], path[1:], radius)))
 
 
 def segment_points(starts, ends, max_step) -> np.ndarray:
@@ -165,14 +271,6 @@ def segment_points(starts, ends, max_step) -> np.ndarray:
     pieces = max(1, int(np.ceil(np.max(np.abs(ends - starts) / max_step, initial=0.0) - 1e-12)))
     t = np.linspace(0.0, 1.0, pieces + 1)[:, None]
     return starts[..., None, :] + t * (ends - starts)[..., None, :]
-
-
-def segments_free(grid: JointGrid, free: np.ndarray, starts, ends) -> np.ndarray:
-    """(...) True where the straight segment starts -> ends (..., n) stays in free cells
-    and inside the joint ranges."""
-    points = segment_points(starts, ends, CHECK_STEP_CELLS * grid.resolution)
-    cells, inside = touched_cells(grid, points)
-    return np.all(inside & free.reshape(-1)[cells], axis=(-2, -1))
 
 
 def unwrap_periodic(grid: JointGrid, path) -> np.ndarray:
