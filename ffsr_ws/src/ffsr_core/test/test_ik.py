@@ -6,9 +6,7 @@ import pytest
 
 from ffsr_core.planning.ik import (FIXED, FREE_FLOATING, chain_end, ik_branches, virtual_chain,
                                    within_limits)
-from ffsr_core.robot.loader import robot_from_dict
 
-from conftest import THREE_JOINT
 
 POSE = np.array([0.1, -0.2, 0.3])
 
@@ -76,8 +74,8 @@ def test_unreachable_point_has_no_branch(robot):
     assert ik_branches(robot, far, POSE, FREE_FLOATING, com=(0.0, 0.0)) == {}
 
 
-def test_three_joints_one_branch_per_elbow_pattern():
-    model = robot_from_dict(THREE_JOINT)
+def test_three_joints_one_branch_per_elbow_pattern(robot_presets):
+    model = robot_presets["three_joint_payload"]
     point = model.forward_kinematics(np.array([0.3, 0.8, 0.6]), POSE).end_effector
     branches = ik_branches(model, point, POSE, FIXED)
     assert 1 in branches and set(branches) <= {1, 2, 3, 4}
