@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 from ffsr_core.cspace.collision import robot_collides
+from ffsr_core.cspace.polygons import validate_polygons
+from ffsr_core.dynamics.base_motion import integrate_base_motion
 from ffsr_core.cspace.hybrid_map import build_maps, clearance_map, hybrid_layer
 from ffsr_core.planning.graph_search import search_graph
 from ffsr_core.planning.interface import (PLANNERS, REGISTRY, PlanRequest, get_planner, plan,
@@ -241,3 +243,39 @@ def test_bad_weights_are_an_invalid_request(problem):
     with pytest.raises(PlanningError) as error:
         planner.cost_for({"length_weight": 0.0, "coupling_weight": 0.0})
     assert error.value.status == PlanStatus.INVALID_REQUEST
+
+
+def test_a_path_that_collides_once_the_base_turns_is_no_path(scenario, monkeypatch):
+    """A planner's path, free at the map's one base attitude, that touches a small
+    obstacle on the end effector's real route (the base turning) is refused."""
+    path = densify(np.array([[1.6, 1.3], [1.2, 1.8], [0.8, 1.6], [0.5, 1.35]]), 0.005)
+
+    class FixedPath:
+        name = "fixed_path"
+
+        def solve(self, problem, request):
+            return path
+
+    monkeypatch.setitem(REGISTRY, "fixed_path", FixedPath())
+    # One sample per cell: the conservative map's inflation would swallow a probe this
+    # close to the arm, and the point here is the base's turning, not the sampling.
+    scenario = scenario.with_maps(samples_per_cell=1)
+    model, problem = scenario.robot, planning_problem(scenario)
+    motion = integrate_base_motion(model, (np.linspace(0.0, 1.0, len(path)), path),
+                                   problem.base_poses(path[0]))
+    real_route = model.forward_kinematics(path, motion.base_poses).end_effector
+    planned = problem.base_poses(path)
+    probe = np.array([[-0.01, -0.01], [0.01, -0.01], [0.0, 0.01]])
+    probes = [real_route[k] + probe for k in range(len(path) - 1, 0, -5)
+              if not robot_collides(model, path, planned,
+                                    validate_polygons([real_route[k] + probe])).any()]
+    assert probes, "the base turned too little to separate the real and planned routes"
+    probed = scenario.with_obstacles(list(scenario.obstacles) + [{"id": "probe",
+                                                                   "polygon": probes[0]}])
+    ends = dict(start=path[0], goal=path[-1])
+    unchecked = plan(probed, "fixed_path", check_motion=False, **ends)
+    assert unchecked.succeeded and unchecked.metrics.collides_in_motion
+    checked = plan(probed, "fixed_path", **ends)
+    assert checked.status == PlanStatus.NO_VALID_PATH
+    assert "once the base turns" in checked.message and len(checked.path) == 0
+    assert plan(scenario, "fixed_path", **ends).succeeded   # without the probe: fine

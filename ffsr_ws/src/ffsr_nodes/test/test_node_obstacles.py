@@ -10,6 +10,7 @@ from ffsr_core import Polygon
 from ffsr_core import PLANNERS, plan
 from ffsr_msgs.msg import ObstacleArray
 from ffsr_msgs.srv import PlanPath
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 from ffsr_nodes import qos
 from ffsr_nodes.conversions import polygons_from_array, scenario_on_maps, trajectory_samples
@@ -63,6 +64,9 @@ def test_runtime_obstacle_change(suite):
     # Every planner now either avoids it, or fails exactly as ffsr_core does on these maps.
     maps = client.maps()
     scenario = scenario_on_maps(SCENARIO, ROBOT, maps)
+    # (A path that is free on the map but touches an obstacle once the base turns is
+    # NO_VALID_PATH: ffsr_core re-checks every path in motion.)
+    avoided = []
     for planner in PLANNERS:
         after = client.plan(planner)
         assert after.error_code == plan(scenario, planner, maps=maps, trajectory=True).status
@@ -70,7 +74,8 @@ def test_runtime_obstacle_change(suite):
             assert not collides_densely(after.trajectory, scene), planner
             measured = client.final_disturbance(after.plan_id)
             assert not measured.collided, planner
-    assert client.plan('shortest').error_code == R.NONE
+            avoided.append(planner)
+    assert avoided, 'no planner found a way around the new obstacle'
 
     # The simulator sees the new scene too: the old plan, executed again, collides with it.
     client.execute.publish(before.trajectory)
@@ -114,7 +119,10 @@ def test_moving_obstacles(suite, tmp_path):
         '''))
     topic = '/ffsr_test/moving_obstacles'
     seen = []
-    suite.client.node.create_subscription(ObstacleArray, topic, seen.append, qos.LATCHED)
+    # A deep queue: at 20 Hz a busy machine must not overwrite scenes before the test reads them.
+    queue = QoSProfile(depth=200, reliability=ReliabilityPolicy.RELIABLE,
+                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    suite.client.node.create_subscription(ObstacleArray, topic, seen.append, queue)
     proc = suite.launcher.start_executable(
         'ffsr_nodes', 'obstacle_input', name='moving_obstacles',
         params={'scenario': str(scenario), 'publish_rate': 20.0},

@@ -19,7 +19,11 @@ added.
    the successful pairing with the lowest comprehensive score (evaluation.metrics),
    unless ``start_branch`` / ``goal_branch`` options (or a Target's branch) pick one.
 3. The path is densified so that no step exceeds half a cell on any joint and checked
-   once more against the free cells; a failure is never returned as a path.
+   once more against the free cells; a failure is never returned as a path. Then it is
+   re-checked against the polygons with the base where momentum conservation really
+   puts it (PathMetrics.collides_in_motion: the obstruction map holds one base
+   attitude, the real base turns); a path that collides in motion is NO_VALID_PATH for
+   that pairing, unless the option ``check_motion=False`` asks for the map alone.
 4. With ``trajectory=True`` the path is also timed (planning.trajectory; options
    velocity_limits, acceleration_limits, sample_time, smoothing). Should the smoothed
    trajectory leave the free cells, less smoothing is tried, down to none.
@@ -55,7 +59,8 @@ from ffsr_core.scenario import Target
 JOINTS_BRANCH = 0
 # Options plan() itself reads; everything else goes to the planner.
 PLAN_OPTIONS = ("start_branch", "goal_branch", "trajectory", "velocity_limits",
-                "acceleration_limits", "sample_time", "smoothing", "score_weights")
+                "acceleration_limits", "sample_time", "smoothing", "score_weights",
+                "check_motion")
 
 
 @dataclass(frozen=True)
@@ -253,6 +258,13 @@ def plan(scenario, planner: str, start=None, goal=None, maps: CSpaceMaps | None 
                 failures.append((sb, gb, error))
                 continue
             metrics = path_metrics(problem, path, weights)
+            if metrics.collides_in_motion and options.get("check_motion", True):
+                failures.append((sb, gb, PlanningError(
+                    PlanStatus.NO_VALID_PATH, f"{planner}'s path is free on the map but touches "
+                    "an obstacle once the base turns as momentum conservation makes it (peak "
+                    f"attitude change {metrics.peak_attitude_change:.3f} rad; the map holds "
+                    "one base attitude)")))
+                continue
             if best is None or metrics.comprehensive_score < best[3].comprehensive_score:
                 best = (sb, gb, path, metrics)
         if best is None:
