@@ -13,6 +13,7 @@ time; exits 1 only if the two maps differ.
 """
 
 import argparse
+import sys
 
 import benchkit  # noqa: F401  (one BLAS thread, before numpy)
 import numpy as np
