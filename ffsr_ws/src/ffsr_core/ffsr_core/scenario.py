@@ -5,13 +5,14 @@ YAML shape (SI units, angles in rad)::
     name: default                    # optional; defaults to the file stem
     robot: ffsr_default              # preset name, path (relative to this file) or inline mapping
     base: {pose: [0.0, 0.0, 0.0], mode: free_floating}   # optional; fixed | free_floating
-    grid: {resolution: 0.01, ranges: [[0, 3.14159], [0, 6.28319]]}   # optional; ranges:
-                                     # default the joint limits
+    grid: {resolution: 0.01, ranges: [[0, 3.141592653589793], [0, 6.283185307179586]]}
+                                     # optional; ranges default to the joint limits
     obstacles:                       # optional; simple polygons, inertial frame, m
       - {id: upper_left, polygon: [[-1.2, 2.9], [-0.6, 2.9], [-1.2, 3.5]]}
     start: {point: [-1.2, 2.6], branch: 1}    # or {joints: [q1, q2]}; branch optional
     goal: {joints: [1.0, 2.0]}
     maps: {factor: ..., scalar: ..., samples_per_cell: 9, coupling_weight: 1.0, ...}
+                                     # samples_per_cell default: 3 per joint axis, 3^n
     planners: {...}                  # any other section is kept, unread, in Scenario.extra
 
 ``maps`` keys are MapOptions' fields (cspace.hybrid_map) except base_mode, base_pose
@@ -34,6 +35,7 @@ import yaml
 
 from ffsr_core.cspace.grid import DEFAULT_RESOLUTION, GridError, JointGrid
 from ffsr_core.cspace.hybrid_map import MapOptions
+from ffsr_core.cspace.obstruction_map import default_samples_per_cell, samples_per_axis
 from ffsr_core.cspace.polygons import Polygon, PolygonError, validate_polygons
 from ffsr_core.robot.loader import RobotConfigError, load_robot
 from ffsr_core.robot.model import RobotModel
@@ -260,6 +262,9 @@ def scenario_from_dict(data: Mapping, folder: Path | None = None, source=None) -
                             where)
     try:
         options = replace(base_options, **maps)
+        samples_per_axis(options.samples_per_cell, robot.n_joints)
+        if options.samples_per_cell is None:
+            options = replace(options, samples_per_cell=default_samples_per_cell(robot.n_joints))
     except ValueError as exc:
         raise ScenarioError("maps", str(exc), where) from None
 

@@ -145,3 +145,20 @@ def test_unknown_names_list_the_valid_ones(robot):
         coupling_factor(robot, q, scalar="max")
     with pytest.raises(ValueError, match="one axis per joint"):
         coupling_map(robot, [np.zeros(3)] * (robot.n_joints + 1))
+
+
+def test_frobenius_is_the_rms_gain_times_sqrt_of_the_input_count(robot):
+    """frobenius = sqrt(sum sigma^2) = RMS of |J u| over an orthonormal set of unit
+    input rates (the isotropic RMS) times sqrt(n) for the n joints, as documented; and
+    the rotational factor's scalars all give |J_bw| (one singular value)."""
+    q = configurations(robot, seed=7)
+    j_bv = forward_blocks(robot, q)["translational"]                # (N, 2, n)
+    n = robot.n_joints
+    rms = np.sqrt(np.mean(np.sum(j_bv * j_bv, axis=-2), axis=-1))   # over u = e_1..e_n
+    np.testing.assert_allclose(
+        coupling_factor(robot, q, "joint_to_base_translational", "frobenius"),
+        rms * np.sqrt(n), rtol=1e-10)
+    j_bw = np.linalg.norm(robot.attitude_jacobian(q), axis=-1)
+    for scalar in ("sigma_max", "sigma_min", "mean", "frobenius"):
+        np.testing.assert_allclose(
+            coupling_factor(robot, q, "joint_to_base_rotational", scalar), j_bw, rtol=1e-10)

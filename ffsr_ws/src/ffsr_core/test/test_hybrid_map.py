@@ -147,3 +147,27 @@ def test_bad_map_options_name_the_field(field, value):
 def test_weights_must_not_both_be_zero():
     with pytest.raises(ValueError, match="both be 0"):
         MapOptions(coupling_weight=0.0, clearance_weight=0.0)
+
+
+def test_default_samples_are_three_per_axis_for_any_joint_count(robot_presets):
+    """The default samples_per_cell is 3 per axis: 27 for three joints, 9 for two."""
+    from ffsr_core.cspace.polygons import validate_polygons
+    model = robot_presets["three_joint_payload"]
+    grid = JointGrid.for_robot(model, 0.9)
+    block = validate_polygons([[[1.2, -0.4], [2.0, -0.4], [2.0, 0.6], [1.2, 0.6]]])
+    fixed = MapOptions(base_mode="fixed")
+    maps = build_maps(model, block, grid, fixed)
+    explicit = build_maps(model, block, grid, MapOptions(base_mode="fixed", samples_per_cell=27))
+    assert maps.options.samples_per_cell == 27
+    assert 0 < maps.obstructed.sum() < maps.obstructed.size
+    np.testing.assert_array_equal(maps.obstructed, explicit.obstructed)
+    np.testing.assert_array_equal(obstruction_map(model, block, grid, base_mode="fixed"),
+                                  explicit.obstructed)
+    with pytest.raises(ValueError, match=r"\[1, 8, 27\].*3 joints"):
+        build_maps(model, block, grid, MapOptions(base_mode="fixed", samples_per_cell=9))
+    two = robot_presets["spart_2dof"]
+    grid2 = JointGrid.for_robot(two, 0.2)
+    assert build_maps(two, [OBSTACLE], grid2, MapOptions()).options.samples_per_cell == 9
+    np.testing.assert_array_equal(
+        build_maps(two, [OBSTACLE], grid2, MapOptions()).obstructed,
+        build_maps(two, [OBSTACLE], grid2, MapOptions(samples_per_cell=9)).obstructed)

@@ -89,3 +89,32 @@ def test_free_floating_needs_the_system_com(robot):
         ik_branches(robot, (0.5, 0.5), POSE, FREE_FLOATING)
     with pytest.raises(ValueError, match="base mode"):
         ik_branches(robot, (0.5, 0.5), POSE, "wobbly")
+
+
+@pytest.mark.parametrize("q1", (0.0, np.pi))
+def test_branches_on_a_joint_limit_are_kept_and_inside_the_grid(robot_presets, q1):
+    """Points whose branch-1 solution has joint 1 exactly on a limit (ffsr_default: 0 and
+    pi) keep that branch: round-off past the limit is snapped onto it, not wrapped a turn
+    away or left just outside JointGrid.contains."""
+    from ffsr_core.cspace.grid import JointGrid
+    model = robot_presets["ffsr_default"]
+    grid = JointGrid.for_robot(model, 0.1)
+    for q2 in np.linspace(0.1, np.pi - 0.1, 30):
+        q = np.array([q1, q2])
+        point = model.forward_kinematics(q, POSE).end_effector
+        branches = ik_branches(model, point, POSE, FIXED)
+        assert 1 in branches, q2
+        np.testing.assert_allclose(branches[1], q, atol=1e-9)
+        assert grid.contains(branches[1]), branches[1].tolist()
+
+
+def test_a_limit_is_snapped_only_within_the_tolerance(robot_presets):
+    from ffsr_core.planning.ik import wrap_to_limits
+    model = robot_presets["ffsr_default"]   # joint 1 in [0, pi], joint 2 periodic
+    q, inside = wrap_to_limits(model, [[-1e-16, -1e-3], [np.pi + 4e-16, 7.0],
+                                       [-1e-6, 1.0], [np.pi + 1e-6, 1.0], [2 * np.pi, 1.0]])
+    np.testing.assert_array_equal(inside, [True, True, False, False, True])
+    np.testing.assert_array_equal(q[:2, 0], [0.0, np.pi])
+    np.testing.assert_allclose(q[:2, 1], [2 * np.pi - 1e-3, 7.0 - 2 * np.pi])
+    assert abs(q[4, 0]) < 1e-12
+    assert not within_limits(model, [-1e-6, 1.0]) and within_limits(model, [-1e-16, 1.0])

@@ -279,3 +279,56 @@ def test_a_path_that_collides_once_the_base_turns_is_no_path(scenario, monkeypat
     assert checked.status == PlanStatus.NO_VALID_PATH
     assert "once the base turns" in checked.message and len(checked.path) == 0
     assert plan(scenario, "fixed_path", **ends).succeeded   # without the probe: fine
+
+
+def test_a_point_whose_solution_is_on_a_joint_limit_is_planned(scenario):
+    """A goal point whose branch has joint 1 exactly at pi or 0 (round-off either side)
+    is in the map, not START/GOAL_OUTSIDE_MAP."""
+    problem = planning_problem(scenario)
+    model = scenario.robot
+    failures = []
+    for q1 in (0.0, np.pi):
+        for q2 in np.linspace(0.5, 2.5, 9):
+            q = np.array([q1, q2])
+            point = model.forward_kinematics(q, problem.base_poses(q)).end_effector
+            result = plan(scenario, "shortest", goal={"point": point.tolist(), "branch": 1})
+            if result.status in (PlanStatus.START_OUTSIDE_MAP, PlanStatus.GOAL_OUTSIDE_MAP,
+                                 PlanStatus.GOAL_UNREACHABLE):
+                failures.append((q1, round(q2, 3), result.status, result.message))
+    assert not failures, failures
+
+
+def test_a_trajectory_that_collides_once_the_base_turns_is_refused(scenario):
+    """free_trajectory applies the in-motion check plan() applies to the path: a path
+    that collides in motion (probe on the real route, free on the map) has no timing."""
+    from ffsr_core.planning.interface import free_trajectory
+    path = densify(np.array([[1.6, 1.3], [1.2, 1.8], [0.8, 1.6], [0.5, 1.35]]), 0.005)
+    scenario = scenario.with_maps(samples_per_cell=1)
+    model, problem = scenario.robot, planning_problem(scenario)
+    motion = integrate_base_motion(model, (np.linspace(0.0, 1.0, len(path)), path),
+                                   problem.base_poses(path[0]))
+    real_route = model.forward_kinematics(path, motion.base_poses).end_effector
+    planned = problem.base_poses(path)
+    probe = np.array([[-0.01, -0.01], [0.01, -0.01], [0.0, 0.01]])
+    probes = [real_route[k] + probe for k in range(len(path) - 1, 0, -5)
+              if not robot_collides(model, path, planned,
+                                    validate_polygons([real_route[k] + probe])).any()]
+    assert probes
+    probed = planning_problem(scenario.with_obstacles(
+        list(scenario.obstacles) + [{"id": "probe", "polygon": probes[0]}]))
+    assert path_is_free(probed.grid, probed.free, path)
+    assert free_trajectory(problem, path, {}) is not None
+    assert free_trajectory(probed, path, {}) is None
+    assert free_trajectory(probed, path, {"check_motion": False}) is not None
+
+
+def test_segment_costs_agree_with_the_path_cost_of_the_densified_segment(problem):
+    """segment_costs (the shortcut's batch pricing) prices a segment as path_cost prices
+    the same segment cut into half-cell steps."""
+    cost = get_planner("hybrid_optimal").cost_for({})
+    starts = np.array([[0.5, 1.0], [1.0, 2.0]])
+    ends = np.array([[0.9, 1.7], [1.3, 2.1]])
+    values = cost.segment_costs(problem, starts, ends)
+    for k in range(2):
+        line = densify(np.stack((starts[k], ends[k])), 0.5 * problem.grid.resolution)
+        np.testing.assert_allclose(values[k], cost.path_cost(problem, line), rtol=1e-2)

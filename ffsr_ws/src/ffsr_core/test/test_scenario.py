@@ -147,3 +147,31 @@ def test_modified_copies():
     assert swapped.start.joints == (1.0, 1.0) and swapped.goal.joints == (0.0, 0.0)
     with pytest.raises(ScenarioError, match="start.joints"):
         scenario.with_targets(start={"joints": [1.0]})
+
+
+def test_the_module_docstring_example_loads():
+    """The YAML example of scenario.py's docstring loads (its placeholder sections,
+    ``maps: {factor: ..., ...}`` and ``planners: {...}``, left out)."""
+    import ffsr_core.scenario as module
+    doc = module.__doc__
+    block = doc.split("::\n", 1)[1].split("\n\n", 1)[0]
+    data = yaml.safe_load(block)
+    assert data["grid"]["ranges"][1][1] == pytest.approx(2 * np.pi, abs=1e-12)
+    for placeholder in ("maps", "planners"):
+        data.pop(placeholder)
+    scenario = load_scenario(data)
+    assert scenario.grid.shape == (314, 628)
+    assert scenario.maps.samples_per_cell == 9
+
+
+def test_a_three_joint_scenario_defaults_to_27_samples():
+    from conftest import THREE_JOINT
+    data = variant("robot", THREE_JOINT)
+    data["start"] = {"joints": [0.3, 0.4, 0.5]}
+    data["goal"] = {"joints": [0.5, 0.4, 0.3]}
+    data["grid"] = {"resolution": 0.5}
+    del data["maps"]["samples_per_cell"]
+    assert load_scenario(data).maps.samples_per_cell == 27
+    data["maps"]["samples_per_cell"] = 9
+    with pytest.raises(ScenarioError, match=r"maps.*\[1, 8, 27\]"):
+        load_scenario(data)

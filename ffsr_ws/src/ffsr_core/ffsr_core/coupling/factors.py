@@ -17,11 +17,19 @@ base attitude rate, rad/rad). The four factors, following Xu:
   value exactly at the singular configuration, because the blow-up is the physics the
   factor describes. Clip (``clip``) or log-scale (``log``) them before normalising.
 
-Scalars (how a factor's singular-value range becomes one map value): ``sigma_max``
-(worst-case disturbance per unit joint rate, the default), ``sigma_min`` (best case),
-``mean`` = (sigma_min + sigma_max) / 2 and ``frobenius`` = sqrt(sum sigma^2), the RMS
-over joint-rate directions times sqrt(k). Xu's exact formulas were not available to us
-(physics.md), so factor and scalar are options everywhere.
+Scalars (how a factor's k singular values become one map value): ``sigma_max`` (the
+largest output per unit input rate, the worst case; the default), ``sigma_min`` (the
+smallest of the k counted singular values: the smallest output per unit rate among rates
+in the factor's row space; rates in its null space, which exists whenever the factor has
+more columns than rows, give no output at all, so it is not the best case),
+``mean`` = (sigma_min + sigma_max) / 2 and ``frobenius`` = sqrt(sum sigma^2), the
+Frobenius norm: the RMS output over uniformly distributed unit input-rate directions
+times sqrt(number of columns) (sqrt(n) for the joint->base factors, sqrt(2) or 1 for
+J_bv^+ and J_bw^+, whose inputs are base rates). The rotational factors have a single
+singular value (|J_bw| for a 1 x n row, 1 / |J_bw| for its inverse), so all four scalars
+give the same map for them; the scalar matters only for the translational factors.
+Xu's exact formulas were not available to us (physics.md), so factor and scalar are
+options everywhere.
 
 Default: ``joint_to_base_rotational`` with ``sigma_max``. The attitude is what a free
 floater cannot restore without fuel or reaction wheels (its base position is fixed by
@@ -99,10 +107,14 @@ def _translational_singular_values(jx: np.ndarray, jy: np.ndarray) -> np.ndarray
 
 
 def singular_value_range(model, q, factor: str = DEFAULT_FACTOR, theta0=0.0):
-    """(sigma_min, sigma_max) of a coupling factor, each shape (...) for q (..., n).
+    """(sigma_min, sigma_max) of a coupling factor, each shape (...) for q (..., n): the
+    smallest and largest of its min(rows, n) singular values (equal, |J_bw| or its
+    reciprocal, for the rotational factors).
 
-    For a unit joint rate the factor's output magnitude lies in this range; see the
-    module docstring for the rank convention and units.
+    For a unit input rate in the factor's row space the output magnitude lies in this
+    range; a rate with a component in the null space (any factor with more columns than
+    rows, e.g. the 1 x n J_bw) gives less, down to 0. See the module docstring for the
+    rank convention and units.
     """
     values = singular_values(model, q, factor, theta0)
     return values[..., 0], values[..., -1]

@@ -34,7 +34,8 @@ from ffsr_core.coupling import (DEFAULT_CLIP, DEFAULT_FACTOR, DEFAULT_SCALAR, FA
                                 coupling_map)
 from ffsr_core.cspace.collision import BASE_MODES, LINK_GEOMETRIES
 from ffsr_core.cspace.grid import JointGrid
-from ffsr_core.cspace.obstruction_map import obstruction_map
+from ffsr_core.cspace.obstruction_map import (default_samples_per_cell, obstruction_map,
+                                              samples_per_axis)
 from ffsr_core.cspace.polygons import Polygon, validate_polygons
 from ffsr_core.robot.model import RobotModel
 
@@ -61,7 +62,9 @@ class MapOptions:
     factor, scalar: the coupling factor and scalar (ffsr_core.coupling.FACTORS,
     SCALARS); coupling_clip: ceiling on raw values (None: none); coupling_clip_percentile:
     also cap at this percentile of the map; coupling_log: log10 of the values.
-    samples_per_cell: 1, 4, 9 or 'conservative' (obstruction_map); link_geometry:
+    samples_per_cell: s^n samples for n joints, s in {1, 2, 3} (1, 4, 9 for two joints,
+    1, 8, 27 for three), None (3 per axis: 9 for two joints; build_maps and scenarios
+    fill in the number) or 'conservative' (obstruction_map); link_geometry:
     'rectangle' or 'segment'; base_mode: 'fixed' or 'free_floating'; base_pose:
     (x0, y0, theta0) m, rad, at reference_q (the start configuration, None: resolved by
     build_maps); coupling_weight, clearance_weight >= 0 (not both 0); clearance_range:
@@ -74,7 +77,7 @@ class MapOptions:
     coupling_clip: float | None = DEFAULT_CLIP
     coupling_clip_percentile: float | None = None
     coupling_log: bool = False
-    samples_per_cell: int | str = 9
+    samples_per_cell: int | str | None = None
     link_geometry: str = "rectangle"
     base_mode: str = "free_floating"
     base_pose: tuple[float, float, float] = (0.0, 0.0, 0.0)
@@ -91,8 +94,9 @@ class MapOptions:
                                  f"got {getattr(self, name)!r}")
         spc = self.samples_per_cell
         whole = isinstance(spc, (int, np.integer)) and not isinstance(spc, bool)
-        if spc != "conservative" and not (whole and spc >= 1):
-            raise ValueError(f"samples_per_cell must be 1, 4, 9 or 'conservative', got {spc!r}")
+        if spc is not None and spc != "conservative" and not (whole and spc >= 1):
+            raise ValueError(f"samples_per_cell must be s^n for n joints (s in 1, 2, 3: "
+                             f"1, 4, 9 for two joints) or 'conservative', got {spc!r}")
         if self.coupling_clip is not None:
             object.__setattr__(self, "coupling_clip",
                                _finite_number(self.coupling_clip, "coupling_clip", positive=True))
@@ -236,6 +240,9 @@ def build_maps(source, polygons=None, grid: JointGrid | None = None,
             reference_q = source.reference_configuration()
     if reference_q is not None:
         options = replace(options, reference_q=tuple(np.asarray(reference_q, float).tolist()))
+    samples_per_axis(options.samples_per_cell, grid.n_joints)  # before the costly work
+    if options.samples_per_cell is None:
+        options = replace(options, samples_per_cell=default_samples_per_cell(grid.n_joints))
     polygons = validate_polygons(polygons)
     timings = {}
 

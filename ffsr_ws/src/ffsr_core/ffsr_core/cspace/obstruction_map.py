@@ -8,6 +8,7 @@ Sample configurations: per axis ``s`` samples at offsets ``((k + 0.5) / s - 0.5)
 (k = 0..s-1) from the cell centre, and their Cartesian product: ``samples_per_cell`` is
 s^n with s in {1, 2, 3}; for two joints 1 (the centre), 4 (2 x 2 at +-res/4) or 9 (3 x 3
 at 0 and +-res/3, the paper's choice: a lattice of spacing res/3 over the whole grid).
+The default (None) is 3 per axis for any joint count: 9 for two joints, 27 for three.
 
 Conservative bound: over the whole configuration space, any point of body b moves at
 most L[b, j] metres per rad of joint j (``displacement_bounds``). Inside a cell no
@@ -43,10 +44,23 @@ from ffsr_core.robot.model import perp
 BLOCK_SIZES = (32, 8, 2, 1)
 
 
+# samples_per_cell meaning DEFAULT_SAMPLES_PER_AXIS samples per axis, s^n for n joints
+# (the paper's 9 for two).
+DEFAULT_SAMPLES_PER_AXIS = 3
+
+
+def default_samples_per_cell(n_joints: int) -> int:
+    """The default samples_per_cell for n joints: 3 per axis, 3^n (9 for two joints)."""
+    return DEFAULT_SAMPLES_PER_AXIS ** n_joints
+
+
 def samples_per_axis(samples_per_cell, n_joints: int) -> int:
     """Samples per axis s for ``samples_per_cell`` = s^n (s in {1, 2, 3}); 0 stands for
-    'conservative'. Raises ValueError for anything else."""
-    if samples_per_cell == "conservative":
+    'conservative', None for the default (3 per axis). Raises ValueError listing the
+    values allowed for n joints for anything else."""
+    if samples_per_cell is None:
+        return DEFAULT_SAMPLES_PER_AXIS
+    if isinstance(samples_per_cell, str) and samples_per_cell == "conservative":
         return 0
     for s in (1, 2, 3):
         if not isinstance(samples_per_cell, bool) and samples_per_cell == s ** n_joints:
@@ -155,14 +169,15 @@ def _grown_contacts(boxes_at, grid, bounds: np.ndarray, pieces):
     return coords, boxes, pairs
 
 
-def obstruction_map(model, polygons, grid, samples_per_cell=9, base_mode: str = "free_floating",
+def obstruction_map(model, polygons, grid, samples_per_cell=None, base_mode: str = "free_floating",
                     base_pose=(0.0, 0.0, 0.0), reference_q=None,
                     link_geometry: str = "rectangle") -> np.ndarray:
     """Boolean map of grid.shape (joint 1 first axis), True where obstructed.
 
     model: RobotModel; polygons: obstacles (validated, see polygons.validate_polygons),
     inertial frame, m; grid: JointGrid with model.n_joints axes.
-    samples_per_cell: 1, 4, 9 (s^n for n joints) or 'conservative' (module doc).
+    samples_per_cell: s^n for n joints with s in {1, 2, 3} (1, 4, 9 for two joints;
+    1, 8, 27 for three), None (the default: 3 per axis, 3^n) or 'conservative' (module doc).
     base_mode: 'fixed' (the base stays at base_pose) or 'free_floating' (base_pose
     (x0, y0, theta0) holds at reference_q, the scenario's start configuration, default
     the zero configuration; it fixes the system CoM and the base CoM follows the arm,

@@ -93,6 +93,19 @@ def base_poses_along(problem: PlanningProblem, path) -> np.ndarray:
     return np.concatenate((r0, attitude[:, None]), axis=-1)
 
 
+def collides_in_motion(problem: PlanningProblem, path, poses=None) -> bool:
+    """Whether the robot touches an obstacle along ``path`` (N, n) rad with the base
+    where momentum conservation puts it (``poses``: base_poses_along(problem, path),
+    computed when None). The path is densified to half-cell steps first (a no-op for
+    one that already is)."""
+    path = np.atleast_2d(np.asarray(path, dtype=float))
+    dense = densify(path, CHECK_STEP_CELLS * problem.grid.resolution)
+    if poses is None or len(dense) != len(path):
+        poses = base_poses_along(problem, dense)
+    return bool(np.any(robot_collides(problem.model, dense, poses, problem.maps.polygons,
+                                      problem.maps.options.link_geometry)))
+
+
 def comprehensive_score(eva: float, cartesian_length: float, chord: float,
                         weights: ScoreWeights = ScoreWeights()) -> float:
     """w_eva * Eva + w_length * cartesian_length / chord (chord in m; below MIN_CHORD
@@ -123,8 +136,7 @@ def path_metrics(problem: PlanningProblem, path, weights: ScoreWeights = ScoreWe
         total_attitude_variation=float(np.sum(np.abs(np.diff(poses[:, 2])))),
         peak_base_displacement=float(np.max(np.linalg.norm(poses[:, :2] - poses[0, :2], axis=-1))),
         comprehensive_score=comprehensive_score(eva, cartesian, chord, weights),
-        collides_in_motion=bool(np.any(robot_collides(
-            model, dense, poses, problem.maps.polygons, problem.maps.options.link_geometry))),
+        collides_in_motion=collides_in_motion(problem, dense, poses),
     )
 
 

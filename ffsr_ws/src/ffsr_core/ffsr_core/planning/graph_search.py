@@ -143,7 +143,7 @@ class PathCost:
 
     def segment_costs(self, problem: PlanningProblem, starts, ends) -> np.ndarray:
         """J of each straight segment starts[i] -> ends[i] (..., n), (...): all cut into
-        the same number of steps (paths.segment_points), the longest into half cells."""
+        the same number of steps, the longest into half cells."""
         starts, ends = np.asarray(starts, dtype=float), np.asarray(ends, dtype=float)
         delta = ends - starts
         max_step = CHECK_STEP_CELLS * problem.grid.resolution

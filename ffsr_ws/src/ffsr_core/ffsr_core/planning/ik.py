@@ -35,6 +35,7 @@ from itertools import product
 import numpy as np
 
 from ffsr_core.cspace.collision import BASE_MODES
+from ffsr_core.cspace.grid import LIMIT_TOLERANCE, snap_to_ranges
 from ffsr_core.robot.model import RobotModel, perp, rotate, unit
 
 FIXED, FREE_FLOATING = BASE_MODES
@@ -75,19 +76,19 @@ def chain_end(origin, lengths, theta0, q) -> np.ndarray:
     return origin + np.einsum("k,...kd->...d", lengths, unit(phi))
 
 
-def wrap_to_limits(model: RobotModel, q) -> np.ndarray:
-    """Every joint angle (..., n) brought into [lower, lower + 2 pi): a revolute joint
-    at q and q + 2 pi is the same configuration, so this is the representative the
-    range check sees (a non-periodic range wider than a turn keeps its first turn)."""
-    lower = model.joint_limits[:, 0]
-    return lower + np.mod(np.asarray(q, dtype=float) - lower, 2.0 * np.pi)
+def wrap_to_limits(model: RobotModel, q, tolerance: float = LIMIT_TOLERANCE):
+    """(q', inside): every joint angle (..., n) as its representative in the joint ranges
+    and whether the configuration has one (cspace.grid.snap_to_ranges, the grid's rule):
+    periodic joints wrapped into [lower, lower + 2 pi); a non-periodic joint within
+    ``tolerance`` of a limit snapped onto it, beyond by more outside."""
+    return snap_to_ranges(q, model.joint_limits[:, 0], model.joint_limits[:, 1],
+                          model.periodic, tolerance)
 
 
-def within_limits(model: RobotModel, q, tolerance: float = 1e-9) -> np.ndarray:
-    """Whether each configuration (..., n) lies in the joint ranges (periodic joints always)."""
-    lo, hi = model.joint_limits[:, 0], model.joint_limits[:, 1]
-    ok = (q >= lo - tolerance) & (q <= hi + tolerance)
-    return np.all(ok | model.periodic, axis=-1)
+def within_limits(model: RobotModel, q, tolerance: float = LIMIT_TOLERANCE) -> np.ndarray:
+    """Whether each configuration (..., n) lies in the joint ranges, up to whole turns
+    and ``tolerance`` (periodic joints always)."""
+    return wrap_to_limits(model, q, tolerance)[1]
 
 
 def _two_link_branches(origin, lengths, theta0, point) -> dict[int, np.ndarray]:
@@ -164,7 +165,8 @@ def ik_branches(model: RobotModel, point, base_pose=(0.0, 0.0, 0.0),
     point: (2,) inertial frame, m. base_pose: (x0, y0, theta0) (fixed mode: the base;
     free-floating: only the held attitude theta0). com: the system CoM r_g (2,) for
     free-floating mode. Returns {branch number: q (n,) rad} in branch order, angles
-    wrapped into [lower, lower + 2 pi); empty when the point is unreachable within the
+    wrapped into [lower, lower + 2 pi), a joint within LIMIT_TOLERANCE of a limit
+    snapped onto it (so every branch lies in JointGrid.contains); empty when the point is unreachable within the
     ranges. Numbering: see the module docstring.
     """
     theta0 = float(np.asarray(base_pose, dtype=float)[2])
@@ -174,4 +176,4 @@ def ik_branches(model: RobotModel, point, base_pose=(0.0, 0.0, 0.0),
     else:
         candidates = _numerical_branches(model, origin, lengths, theta0, point)
     wrapped = {b: wrap_to_limits(model, q) for b, q in candidates.items()}
-    return {b: q for b, q in wrapped.items() if within_limits(model, q)}
+    return {b: q for b, (q, inside) in wrapped.items() if inside}

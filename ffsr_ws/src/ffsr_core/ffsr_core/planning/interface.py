@@ -26,7 +26,9 @@ added.
    that pairing, unless the option ``check_motion=False`` asks for the map alone.
 4. With ``trajectory=True`` the path is also timed (planning.trajectory; options
    velocity_limits, acceleration_limits, sample_time, smoothing). Should the smoothed
-   trajectory leave the free cells, less smoothing is tried, down to none.
+   trajectory leave the free cells or collide in motion (the check of step 3, skipped
+   with ``check_motion=False``), less smoothing is tried, down to none; if none passes,
+   the result has no trajectory.
 
 Per-planner defaults can come from the scenario's ``planners:`` section
 (``planners: {hybrid_apf: {coupling_gain: 2.0}}``); explicit options win.
@@ -43,7 +45,8 @@ from typing import Protocol
 import numpy as np
 
 from ffsr_core.cspace.hybrid_map import CSpaceMaps
-from ffsr_core.evaluation.metrics import PathMetrics, ScoreWeights, path_metrics
+from ffsr_core.evaluation.metrics import (PathMetrics, ScoreWeights, collides_in_motion,
+                                          path_metrics)
 from ffsr_core.planning.graph_search import HYBRID_OPTIMAL, MIN_DISTURBANCE, SHORTEST
 from ffsr_core.planning.ik import ik_branches
 from ffsr_core.planning.paths import CHECK_STEP_CELLS, cell_of, densify, path_is_free
@@ -221,14 +224,17 @@ def checked_path(problem: PlanningProblem, name: str, path: np.ndarray) -> np.nd
 
 def free_trajectory(problem: PlanningProblem, path: np.ndarray, options: Mapping) -> Trajectory | None:
     """The timed path (module doc, step 4); None if even the unsmoothed one leaves the
-    free cells."""
+    free cells or (unless ``check_motion`` is False) touches an obstacle in motion
+    (evaluation.metrics.collides_in_motion, the check plan() applies to the path)."""
+    check_motion = options.get("check_motion", True)
     smoothing = float(options.get("smoothing", DEFAULT_SMOOTHING))
     for level in (smoothing, smoothing / 4.0, 0.0):
         trajectory = time_parameterize(
             path, options.get("velocity_limits", DEFAULT_VELOCITY_LIMIT),
             options.get("acceleration_limits", DEFAULT_ACCELERATION_LIMIT),
             sample_time=float(options.get("sample_time", DEFAULT_SAMPLE_TIME)), smoothing=level)
-        if path_is_free(problem.grid, problem.free, trajectory.positions):
+        if path_is_free(problem.grid, problem.free, trajectory.positions) and not (
+                check_motion and collides_in_motion(problem, trajectory.positions)):
             return trajectory
     return None
 
@@ -275,7 +281,8 @@ def plan(scenario, planner: str, start=None, goal=None, maps: CSpaceMaps | None 
         sb, gb, path, metrics = best
         trajectory = free_trajectory(problem, path, options) if options.get("trajectory") else None
         message = "ok" if trajectory is not None or not options.get("trajectory") else \
-            "ok; no trajectory: every smoothed timing left the free cells"
+            ("ok; no trajectory: every smoothed timing left the free cells or touched an "
+             "obstacle in motion")
         return PlanResult(PlanStatus.NONE, path, time.perf_counter() - tic, message, planner,
                           sb, gb, metrics, trajectory)
     except PlanningError as error:

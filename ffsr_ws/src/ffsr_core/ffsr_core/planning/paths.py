@@ -264,15 +264,6 @@ def path_is_free(grid: JointGrid, free: np.ndarray, path, radius=None) -> bool:
     return bool(np.all(segments_free(grid, free, path[:-1], path[1:], radius)))
 
 
-def segment_points(starts, ends, max_step) -> np.ndarray:
-    """Every straight segment starts -> ends (..., n) cut into the same number of equal
-    steps, none longer than ``max_step`` on any joint: (..., K + 1, n)."""
-    starts, ends = np.asarray(starts, dtype=float), np.asarray(ends, dtype=float)
-    pieces = max(1, int(np.ceil(np.max(np.abs(ends - starts) / max_step, initial=0.0) - 1e-12)))
-    t = np.linspace(0.0, 1.0, pieces + 1)[:, None]
-    return starts[..., None, :] + t * (ends - starts)[..., None, :]
-
-
 def unwrap_periodic(grid: JointGrid, path) -> np.ndarray:
     """Periodic joints made continuous along the path (steps below half a turn)."""
     path = np.array(path, dtype=float)

@@ -24,11 +24,11 @@ from pathlib import Path
 
 import yaml
 
+from ffsr_core.cspace.grid import FULL_TURN_TOLERANCE
 from ffsr_core.robot.model import Base, Link, RobotModel
 
-# A periodic joint's range must be one full turn; this much slack admits ranges
-# written with 8-9 significant digits (6.28318531).
-_FULL_TURN_TOLERANCE = 1e-6
+# A periodic joint's range must be one full turn, up to FULL_TURN_TOLERANCE (the grid's:
+# it admits ranges written with 8-9 significant digits, 6.28318531).
 
 
 class RobotConfigError(ValueError):
@@ -187,7 +187,7 @@ def _periodic(value, limits: list[list[float]]) -> list[bool]:
             raise RobotConfigError(f"periodic[{i}]: must be true or false, got {flag!r}")
         # The joint grid wraps a periodic axis at its range, which is only right for
         # one full turn.
-        if flag and abs(upper - lower - 2.0 * math.pi) > _FULL_TURN_TOLERANCE:
+        if flag and abs(upper - lower - 2.0 * math.pi) > FULL_TURN_TOLERANCE:
             raise RobotConfigError(f"periodic[{i}]: a periodic joint's limits must span one "
                                    f"full turn (2 pi), got {upper - lower:g}")
     return list(value)
