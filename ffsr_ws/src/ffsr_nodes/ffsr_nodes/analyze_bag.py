@@ -60,7 +60,10 @@ class Recording:
     odometry: list = field(default_factory=list)       # Odometry
 
     def final(self, plan_id: str):
-        """The simulator's final (complete) disturbance message of a plan, or None."""
+        """The simulator's final (complete) disturbance message of a plan, or None (also
+        for a failed call's empty plan_id, which a direct execution shares)."""
+        if not plan_id:
+            return None
         return next((m for m in reversed(self.disturbances.get(plan_id, [])) if m.complete),
                     None)
 

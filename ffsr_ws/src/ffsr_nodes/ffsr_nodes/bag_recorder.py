@@ -123,8 +123,8 @@ class BagRecorder(Node):
             cls = message_class(types[0])
             connection = bag_io.add_connection(self.writer, topic, types[0],
                                                [offered_qos(p) for p in offered])
-        except (bag_io.DefinitionError, ImportError, AttributeError) as err:
-            self.get_logger().warning(f'not recording {topic}: {err}')
+        except Exception as err:  # any type rosbags or rclpy cannot handle: skip that topic only
+            self.get_logger().warning(f'not recording {topic}: {err!r}')
             self.skipped.add(topic)
             return
         qos = subscription_qos(offered)

@@ -148,7 +148,13 @@ class MapServer(Node):
                     return
                 self.pending = False
                 polygons, reason = self.polygons, self.reason
-            self._build(polygons, reason)
+            try:
+                self._build(polygons, reason)
+            except Exception as err:  # a bug must not end the rebuilds: log it and go on
+                if self.stopping:
+                    return  # shut down mid-build: the publishers are gone
+                self.get_logger().error(f'map build failed ({reason}), keeping the previous '
+                                        f'maps: {err!r}')
 
     def _build(self, polygons, reason: str):
         try:
@@ -157,6 +163,8 @@ class MapServer(Node):
         except (ValueError, OSError, ConfigError) as err:
             self.get_logger().error(f'map build failed ({reason}), keeping the previous '
                                     f'maps: {err}')
+            return
+        if self.stopping:
             return
         self.map_id += 1
         header = Header(stamp=self.get_clock().now().to_msg(), frame_id=layer_frame_id(self.map_id))

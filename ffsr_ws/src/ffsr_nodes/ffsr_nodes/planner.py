@@ -107,11 +107,11 @@ class Planner(Node):
             maps = maps_from_msgs(info, {k: self.received[k] for k in qos.MAP_LAYERS})
             same_robot = info.robot == self.scenario.robot.name
             model = self.scenario.robot if same_robot else load_robot(info.robot)
-        except (ValueError, OSError) as err:
-            self.get_logger().error(f'cannot use maps #{info.map_id}: {err}')
+            scenario = scenario_on_maps(self.scenario, model, maps)
+        except Exception as err:  # malformed maps must not take the planner down
+            self.get_logger().error(f'cannot use maps #{info.map_id}: {err!r}')
             return
         was_ready = self.ready is not None
-        scenario = scenario_on_maps(self.scenario, model, maps)
         self.ready = (info.header, info.map_id, scenario, maps)
         grid = maps.grid
         self.get_logger().info(
@@ -119,9 +119,12 @@ class Planner(Node):
             f'{len(maps.polygons)} obstacles, {info.obstructed_cells} obstructed cells'
             + ('' if was_ready else '; ready to plan'))
         # Build the planners' per-maps caches (search graphs, field layers) now, in this
-        # callback group, so the first query on new maps is as fast as the others.
+        # callback group, so the first query on new maps is as fast as the others; under
+        # the planning lock, so a query arriving meanwhile waits instead of building the
+        # same caches a second time.
         started = time.perf_counter()
-        prepare_planners(planning_problem(scenario, maps))
+        with self.plan_lock:
+            prepare_planners(planning_problem(scenario, maps))
         self.get_logger().info(f'maps #{info.map_id}: planners prepared in '
                                f'{time.perf_counter() - started:.2f} s')
 

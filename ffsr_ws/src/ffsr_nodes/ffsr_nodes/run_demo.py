@@ -248,8 +248,8 @@ class Demo:
 
     def plan_all(self) -> None:
         """Every planner on both pairings, one after the other: each successful plan is
-        executed before the next call (the latched /ffsr/plan keeps only the last plan,
-        so plans published in a burst would not all reach the simulator)."""
+        executed before the next call, so that each final disturbance the simulator
+        measures belongs to one plan and the run's progress reads in order."""
         total = len(PLANNERS) * len(BRANCH_PAIRINGS)
         for n, (planner, (start, goal)) in enumerate(
                 ((p, b) for p in PLANNERS for b in BRANCH_PAIRINGS), 1):

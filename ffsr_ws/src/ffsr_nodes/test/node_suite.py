@@ -87,7 +87,7 @@ class Client:
         for topic, cls, profile in (
                 *((topic, OccupancyGrid, qos.LATCHED) for topic in qos.MAP_LAYERS.values()),
                 (qos.MAP_INFO, MapInfo, qos.LATCHED), (qos.OBSTACLES, ObstacleArray, qos.LATCHED),
-                (qos.PLAN, Plan, qos.LATCHED),
+                (qos.PLAN, Plan, qos.PLANS),
                 (qos.BASE_DISTURBANCE, BaseDisturbance, qos.DISTURBANCE),
                 (qos.JOINT_STATES, JointState, qos.STREAM), (qos.BASE_ODOM, Odometry, qos.STREAM),
                 (qos.MARKERS, MarkerArray, qos.STREAM)):
