@@ -22,7 +22,7 @@ mkdir -p "$FFSR_OUTPUT_DIR"
 if [ -z "${ROS_DOMAIN_ID:-}" ] && command -v flock >/dev/null 2>&1; then
   lockdir="${TMPDIR:-/tmp}/ffsr-ros-domain-locks"
   mkdir -p "$lockdir"
-  for id in $(shuf -i 101-199); do
+  for id in $(shuf -i 1-101); do  # ROS 2's safe ids, as the tests (not 0: the default)
     exec 8>"$lockdir/$id.lock"
     if flock -n 8; then export ROS_DOMAIN_ID="$id"; break; fi
     exec 8>&-

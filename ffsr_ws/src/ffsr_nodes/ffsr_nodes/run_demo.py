@@ -53,8 +53,8 @@ NODES = ('obstacle_input', 'map_server', 'planner', 'simulator')
 RECORDER = 'bag_recorder'
 PARAMS_FILE = 'ffsr_params.yaml'   # installed in share/ffsr_nodes/config
 # Without ROS_DOMAIN_ID set (scripts/run_main.sh sets a free one), a domain id from a
-# range of its own (the tests take 101..199); Fast DDS allows up to 232.
-DOMAIN_IDS = range(200, 233)
+# range of its own: ROS 2's upper safe range (the tests take 1..101).
+DOMAIN_IDS = range(215, 233)
 STARTUP_TIMEOUT = 60.0     # s for the nodes, the planning service and the recorder
 MAP_TIMEOUT = 120.0        # s for the map server's first maps
 PLAN_TIMEOUT = 120.0       # s per planning call

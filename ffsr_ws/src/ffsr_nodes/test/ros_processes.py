@@ -51,7 +51,9 @@ __all__ = [
 # ffsr_ws/src/ffsr_nodes/test/ros_processes.py -> ffsr_ws
 WS_DIR = Path(__file__).resolve().parents[3]
 
-DOMAIN_ID_RANGE = range(101, 200)  # Fast DDS accepts 0..232; 0 (the default) is avoided
+# ROS 2's safe domain ids on Linux are 0..101 and 215..232 (others map to ports in the
+# ephemeral range); 0, the default, is left to the user.
+DOMAIN_ID_RANGE = range(1, 102)
 _DOMAIN_LOCK_DIR = Path(tempfile.gettempdir()) / 'ffsr-ros-domain-locks'
 _PR_SET_PDEATHSIG = 1
 
