@@ -1,5 +1,7 @@
 """Shared fixtures: the two shipped robot presets and a 3-joint robot with a payload."""
 
+import copy
+
 import pytest
 
 from ffsr_core.robot.loader import load_robot, robot_from_dict
@@ -33,3 +35,11 @@ def robot_presets():
 def robot(request, robot_presets):
     """Each of the robots of ``robot_presets`` in turn."""
     return robot_presets[request.param]
+
+
+@pytest.fixture
+def three_joint_config():
+    """The 3-joint robot's YAML mapping (a fresh copy: tests may edit it). A fixture,
+    since test modules cannot import from this conftest by name: ffsr_nodes' tests have
+    a conftest too, in the same pytest session."""
+    return copy.deepcopy(THREE_JOINT)

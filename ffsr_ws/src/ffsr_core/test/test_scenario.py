@@ -164,9 +164,8 @@ def test_the_module_docstring_example_loads():
     assert scenario.maps.samples_per_cell == 9
 
 
-def test_a_three_joint_scenario_defaults_to_27_samples():
-    from conftest import THREE_JOINT
-    data = variant("robot", THREE_JOINT)
+def test_a_three_joint_scenario_defaults_to_27_samples(three_joint_config):
+    data = variant("robot", three_joint_config)
     data["start"] = {"joints": [0.3, 0.4, 0.5]}
     data["goal"] = {"joints": [0.5, 0.4, 0.3]}
     data["grid"] = {"resolution": 0.5}

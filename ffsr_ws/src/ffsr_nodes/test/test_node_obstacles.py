@@ -2,6 +2,7 @@
 moving obstacles. The map server republishes, and later plans avoid what is new."""
 
 import textwrap
+import time
 
 import numpy as np
 import pytest
@@ -129,8 +130,11 @@ def test_moving_obstacles(suite, tmp_path):
         remaps={'__node': 'moving_obstacles', qos.OBSTACLES: topic,
                 qos.SET_OBSTACLES: '/ffsr_test/set_obstacles'})
     proc.wait_for_log(r'scripted motions finished', 30)
-    count = len(seen)
-    assert not wait_until(lambda: len(seen) > count, 0.5)     # still now
+    def settled():  # no new scene for 0.5 s, once the messages in flight are in
+        count = len(seen)
+        time.sleep(0.5)
+        return len(seen) == count
+    assert wait_until(settled, 10.0)                           # still now
     # (The first messages may go before discovery; Point32 holds float32.)
     scenes = [polygons_from_array(m) for m in seen]
     moving = [s for s in scenes if not np.array_equal(s[1].vertices, scenes[0][1].vertices)]
