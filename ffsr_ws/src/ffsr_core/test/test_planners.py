@@ -245,20 +245,17 @@ def test_bad_weights_are_an_invalid_request(problem):
     assert error.value.status == PlanStatus.INVALID_REQUEST
 
 
-def test_a_path_that_collides_once_the_base_turns_is_no_path(scenario, monkeypatch):
-    """A planner's path, free at the map's one base attitude, that touches a small
-    obstacle on the end effector's real route (the base turning) is refused."""
-    path = densify(np.array([[1.6, 1.3], [1.2, 1.8], [0.8, 1.6], [0.5, 1.35]]), 0.005)
+# A joint path whose end effector, with the base turning as momentum conservation makes
+# it, runs visibly off the route the fixed-attitude map assumes.
+TURNING_PATH = densify(np.array([[1.6, 1.3], [1.2, 1.8], [0.8, 1.6], [0.5, 1.35]]), 0.005)
 
-    class FixedPath:
-        name = "fixed_path"
 
-        def solve(self, problem, request):
-            return path
+def probed_scenario(scenario, path):
+    """(scenario with one sample per cell, the same with a small probe obstacle on the
+    end effector's real route but clear of every body at the map's base poses).
 
-    monkeypatch.setitem(REGISTRY, "fixed_path", FixedPath())
-    # One sample per cell: the conservative map's inflation would swallow a probe this
-    # close to the arm, and the point here is the base's turning, not the sampling.
+    One sample per cell: the conservative map's inflation would swallow a probe this
+    close to the arm, and the point here is the base's turning, not the sampling."""
     scenario = scenario.with_maps(samples_per_cell=1)
     model, problem = scenario.robot, planning_problem(scenario)
     motion = integrate_base_motion(model, (np.linspace(0.0, 1.0, len(path)), path),
@@ -270,8 +267,23 @@ def test_a_path_that_collides_once_the_base_turns_is_no_path(scenario, monkeypat
               if not robot_collides(model, path, planned,
                                     validate_polygons([real_route[k] + probe])).any()]
     assert probes, "the base turned too little to separate the real and planned routes"
-    probed = scenario.with_obstacles(list(scenario.obstacles) + [{"id": "probe",
-                                                                   "polygon": probes[0]}])
+    return scenario, scenario.with_obstacles(list(scenario.obstacles) + [{"id": "probe",
+                                                                           "polygon": probes[0]}])
+
+
+def test_a_path_that_collides_once_the_base_turns_is_no_path(scenario, monkeypatch):
+    """A planner's path, free at the map's one base attitude, that touches a small
+    obstacle on the end effector's real route (the base turning) is refused."""
+    path = TURNING_PATH
+
+    class FixedPath:
+        name = "fixed_path"
+
+        def solve(self, problem, request):
+            return path
+
+    monkeypatch.setitem(REGISTRY, "fixed_path", FixedPath())
+    scenario, probed = probed_scenario(scenario, path)
     ends = dict(start=path[0], goal=path[-1])
     unchecked = plan(probed, "fixed_path", check_motion=False, **ends)
     assert unchecked.succeeded and unchecked.metrics.collides_in_motion
@@ -302,20 +314,9 @@ def test_a_trajectory_that_collides_once_the_base_turns_is_refused(scenario):
     """free_trajectory applies the in-motion check plan() applies to the path: a path
     that collides in motion (probe on the real route, free on the map) has no timing."""
     from ffsr_core.planning.interface import free_trajectory
-    path = densify(np.array([[1.6, 1.3], [1.2, 1.8], [0.8, 1.6], [0.5, 1.35]]), 0.005)
-    scenario = scenario.with_maps(samples_per_cell=1)
-    model, problem = scenario.robot, planning_problem(scenario)
-    motion = integrate_base_motion(model, (np.linspace(0.0, 1.0, len(path)), path),
-                                   problem.base_poses(path[0]))
-    real_route = model.forward_kinematics(path, motion.base_poses).end_effector
-    planned = problem.base_poses(path)
-    probe = np.array([[-0.01, -0.01], [0.01, -0.01], [0.0, 0.01]])
-    probes = [real_route[k] + probe for k in range(len(path) - 1, 0, -5)
-              if not robot_collides(model, path, planned,
-                                    validate_polygons([real_route[k] + probe])).any()]
-    assert probes
-    probed = planning_problem(scenario.with_obstacles(
-        list(scenario.obstacles) + [{"id": "probe", "polygon": probes[0]}]))
+    path = TURNING_PATH
+    scenario, probed_scene = probed_scenario(scenario, path)
+    problem, probed = planning_problem(scenario), planning_problem(probed_scene)
     assert path_is_free(probed.grid, probed.free, path)
     assert free_trajectory(problem, path, {}) is not None
     assert free_trajectory(probed, path, {}) is None
