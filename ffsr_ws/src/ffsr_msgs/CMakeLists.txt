@@ -24,6 +24,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "srv/SetObstacles.srv"
   "action/ComputePlan.action"
   "action/ExecutePlan.action"
+  "action/ReachGoal.action"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs trajectory_msgs action_msgs
 )
 

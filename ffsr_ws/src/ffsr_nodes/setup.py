@@ -31,6 +31,7 @@ setup(
             'map_server = ffsr_nodes.nodes.map_server:main',
             'planner = ffsr_nodes.nodes.planner:main',
             'simulator = ffsr_nodes.nodes.simulator:main',
+            'executive = ffsr_nodes.nodes.executive:main',
             'bag_recorder = ffsr_nodes.nodes.bag_recorder:main',
             'analyze_bag = ffsr_nodes.tools.analyze_bag:main',
             'reindex_bag = ffsr_nodes.tools.reindex_bag:main',

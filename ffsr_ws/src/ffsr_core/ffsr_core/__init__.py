@@ -53,4 +53,5 @@ from ffsr_core.robot import (  # noqa: F401
 from ffsr_core.scenario import load_scenario, Scenario, ScenarioError, Target  # noqa: F401
 
 # --- simulation (simulation/)
-from ffsr_core.simulation import Execution, ObstacleMotion, ScriptedScene  # noqa: F401
+from ffsr_core.simulation import (  # noqa: F401
+    Contact, Execution, Forecast, HANDOVER_TOLERANCE, ObstacleMotion, ScriptedScene)

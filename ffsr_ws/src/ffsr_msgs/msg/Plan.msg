@@ -20,3 +20,11 @@ float64 goal_base_attitude
 # Metrics predicted offline by ffsr_core for this trajectory.
 ffsr_msgs/PathMetrics metrics
 builtin_interfaces/Duration planning_time
+# Whether an executor following /ffsr/plan (the simulator) should execute it: false for a
+# plan whose client executes it itself (ComputePlan's execute_published false).
+bool execute true
+# A replan: the plan_id of the plan this one continues, and that plan's trajectory time
+# (s) at which this one takes over, its start state being that plan's there ("" and 0:
+# a plan of its own).
+string continues_plan_id
+float64 handover_time

@@ -1,4 +1,4 @@
-# Parameters of the ffsr suite's four nodes, for
+# Parameters of the ffsr suite's five nodes, for
 #   ros2 launch ffsr_nodes ffsr_suite.launch.py [params_file:=<this file>]
 #   ros2 run ffsr_nodes <node> --ros-args --params-file <this file>
 # Every parameter is declared with a description and range: `ros2 param describe
@@ -45,3 +45,11 @@ simulator:
     # Start of trajectories sent directly on /ffsr/execute_trajectory (a plan starts
     # from its own start_base_pose); default: the scenario's base pose.
     # base_pose: [0.0, 0.0, 0.0]  # m, m, rad
+
+executive:
+  ros__parameters:
+    planning_budget: 1.0          # s per plan and replan on the move
+    restart_budget: 10.0          # s per plan from where the robot stopped
+    max_replans: 5
+    handover_margin: 0.3          # s of wall clock beyond the budget before a hand-over
+    link_geometry: rectangle

@@ -306,7 +306,8 @@ def plan_options(request) -> dict:
     ffsr_core judges exactly what was asked (a weight the planner does not read is INVALID_REQUEST
     there): coupling_weight, length_weight when >= 0; goal_tolerance (m) when > 0;
     goal_base_attitude (rad, frame world) when use_goal_base_attitude. Raises MessageError for a
-    non-finite value of a field it reads.
+    non-finite value of a field it reads; start_base_pose (x0, y0 m, theta0 rad, frame world) when
+    use_start_base_pose.
     """
     options = {}
     for name, is_set in (('coupling_weight', lambda v: v >= 0),
@@ -322,6 +323,11 @@ def plan_options(request) -> dict:
             raise MessageError(f'goal_base_attitude must be finite, got '
                                f'{request.goal_base_attitude}')
         options['goal_base_attitude'] = request.goal_base_attitude
+    if request.use_start_base_pose:
+        pose = [float(v) for v in request.start_base_pose]
+        if not all(map(math.isfinite, pose)):
+            raise MessageError(f'start_base_pose must be finite, got {pose}')
+        options['start_base_pose'] = pose
     return options
 
 

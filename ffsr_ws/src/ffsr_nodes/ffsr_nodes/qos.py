@@ -49,6 +49,8 @@ PLAN = '/ffsr/plan'
 EXECUTE_TRAJECTORY = '/ffsr/execute_trajectory'
 # The execution action (ffsr_msgs/action/ExecutePlan) of the simulator.
 EXECUTE = '/ffsr/execute'
+# The executive's action (ffsr_msgs/action/ReachGoal): plan, execute, monitor, replan.
+REACH_GOAL = '/ffsr/reach_goal'
 JOINT_STATES = '/ffsr/joint_states'
 BASE_ODOM = '/ffsr/base_odom'
 BASE_DISTURBANCE = '/ffsr/base_disturbance'

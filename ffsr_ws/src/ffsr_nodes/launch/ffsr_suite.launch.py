@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The ffsr authors
 """
-The ffsr suite: obstacle input, map server, planner and free-floating simulator.
+The ffsr suite: obstacle input, map server, planner, free-floating simulator, executive.
 
     ros2 launch ffsr_nodes ffsr_suite.launch.py
     ros2 launch ffsr_nodes ffsr_suite.launch.py params_file:=/path/to/params.yaml
@@ -27,7 +27,7 @@ from launch.substitutions import Command, LaunchConfiguration
 from launch_ros.actions import Node
 from launch_ros.parameter_descriptions import ParameterValue
 
-NODES = ('obstacle_input', 'map_server', 'planner', 'simulator')
+NODES = ('obstacle_input', 'map_server', 'planner', 'simulator', 'executive')
 # Where the joint-space layers appear in RViz: the map's origin (joint 1 = 0, joint 2 = 0)
 # 4 m to the right of the workspace's, 1 m of the view per rad.
 JOINT_SPACE_IN_WORLD = ('4.0', '0.0', '0.0', '0', '0', '0')

@@ -20,7 +20,7 @@ import threading
 
 import ffsr_core
 from ffsr_core import integrate_base_motion, predict_disturbance, robot_collides, Trajectory
-from ffsr_msgs.action import ComputePlan, ExecutePlan
+from ffsr_msgs.action import ComputePlan, ExecutePlan, ReachGoal
 from ffsr_msgs.msg import (BaseDisturbance, CSpaceLayers, MapInfo, Obstacle, ObstacleArray, Plan,
                            PlanEndpoint)
 from ffsr_msgs.srv import PlanPath, SetObstacles
@@ -47,7 +47,7 @@ from visualization_msgs.msg import MarkerArray
 NODES = ('obstacle_input', 'map_server', 'planner', 'simulator')
 # What each node prints once it is up and has done its start-up work.
 READY = {'obstacle_input': r'scene: ', 'map_server': r'maps #1 ', 'planner': r'ready to plan',
-         'simulator': r'executing trajectories from'}
+         'simulator': r'executing trajectories from', 'executive': r'reaching goals on'}
 # The installed parameter file (what the launch file passes), then the overrides below.
 PARAMS_FILE = find_executable('ffsr_nodes', 'planner').parents[2] / 'share' / 'ffsr_nodes' / \
     'config' / 'ffsr_params.yaml'
@@ -104,6 +104,7 @@ class Client:
         self.obstacle_client = self.node.create_client(SetObstacles, qos.SET_OBSTACLES)
         self.compute_plan_client = ActionClient(self.node, ComputePlan, qos.COMPUTE_PLAN)
         self.execute_client = ActionClient(self.node, ExecutePlan, qos.EXECUTE)
+        self.reach_goal_client = ActionClient(self.node, ReachGoal, qos.REACH_GOAL)
         self.param_clients = {}
         self.execute = self.node.create_publisher(JointTrajectory, qos.EXECUTE_TRAJECTORY,
                                                   qos.RELIABLE)

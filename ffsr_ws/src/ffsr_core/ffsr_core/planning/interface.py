@@ -31,7 +31,9 @@ never change when planners are added.
    start joints with the base where the maps' free-floating convention puts it
    (PlanningProblem.base_poses: the system CoM of the maps' reference configuration,
    the maps' attitude); a start point is each of its IK branches in that state, the end
-   effector exactly on the point.
+   effector exactly on the point. ``start_base_pose`` gives the state instead, for a start
+   as joints (a replan from where an execution got to): the base at any attitude, the
+   system CoM the maps' (check_start_state), the start free in that attitude's layer.
 4. Every pairing of start and goal branches is planned; the result is the successful
    pairing with the lowest comprehensive score (evaluation.metrics), unless
    ``start_branch`` / ``goal_branch`` (or a Target's branch) pick one. A goal point is
@@ -87,6 +89,9 @@ JOINTS_BRANCH = 0
 DEFAULT_GOAL_TOLERANCE = 1e-3
 # How close (rad) the executed final base attitude must come to goal_base_attitude.
 ATTITUDE_TOLERANCE = 1e-3
+# How far (m; rad for a fixed base's attitude) a start_base_pose may put the system CoM from
+# the maps' before the maps no longer describe the state.
+STATE_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -99,7 +104,10 @@ class PlanOptions:
     smoothing (rad); score_weights: the pairing choice's ScoreWeights; check_motion: plan free in
     motion (False: on the map alone); goal_tolerance (m): how close the executed end effector must
     come to a goal point; goal_base_attitude (rad, inertial frame): the base attitude to end with
-    (None: not asked; attitude_restoring: the start's).
+    (None: not asked; attitude_restoring: the start's); start_base_pose (3,): the base pose (x0, y0
+    m, theta0 rad, inertial frame) at a start given as joints, e.g. a state reached mid-execution
+    (None: the maps' convention, module doc step 3). Its system CoM must be the maps' (a free
+    base keeps it), or the request is refused: such a state needs maps built for it.
     """
 
     start_branch: int | None = None
@@ -113,6 +121,7 @@ class PlanOptions:
     check_motion: bool = True
     goal_tolerance: float = DEFAULT_GOAL_TOLERANCE
     goal_base_attitude: float | None = None
+    start_base_pose: tuple | None = None
 
     def __post_init__(self):
         for name in ('start_branch', 'goal_branch'):
@@ -132,6 +141,12 @@ class PlanOptions:
                 raise ValueError(f'{name} must be positive and finite, got {value.tolist()}')
         if self.goal_base_attitude is not None and not np.isfinite(self.goal_base_attitude):
             raise ValueError(f'goal_base_attitude must be finite, got {self.goal_base_attitude}')
+        if self.start_base_pose is not None:
+            pose = np.asarray(self.start_base_pose, dtype=float)
+            if pose.shape != (3,) or not np.all(np.isfinite(pose)):
+                raise ValueError('start_base_pose must be 3 finite numbers (x0, y0, theta0), got '
+                                 f'{pose.tolist()}')
+            object.__setattr__(self, 'start_base_pose', tuple(float(v) for v in pose))
 
 
 PLAN_OPTIONS = tuple(f.name for f in fields(PlanOptions))
@@ -292,14 +307,15 @@ def as_target(spec, default: Target) -> Target:
 
 
 def endpoint_branches(problem: PlanningProblem, target: Target, role: str,
-                      branch: int | None = None,
-                      theta: float | None = None) -> dict[int, np.ndarray]:
+                      branch: int | None = None, theta: float | None = None,
+                      free: np.ndarray | None = None) -> dict[int, np.ndarray]:
     """
     {branch number: joint angles (n,)} of a start or goal that lie in free cells of the grid.
 
     The role is 'start' | 'goal'; ``branch`` (or the Target's) keeps only that branch; a point is
-    solved with the base at attitude ``theta`` (None: the maps'). Raises PlanningError with the
-    role's status (module doc, step 2).
+    solved with the base at attitude ``theta`` (None: the maps'); ``free`` (bool, grid.shape):
+    the cells it may lie in (None: the maps' free cells). Raises PlanningError with the role's
+    status (module doc, step 2).
     """
     outside, unreachable, occupied = _ROLE_STATUS[role]
     grid, model = problem.grid, problem.model
@@ -331,7 +347,7 @@ def endpoint_branches(problem: PlanningProblem, target: Target, role: str,
     if not inside:
         raise PlanningError(outside, f"{role} {_describe(candidates)} is outside the grid's "
                             'joint ranges')
-    free = problem.free.reshape(-1)
+    free = (problem.free if free is None else free).reshape(-1)
     clear = {b: q for b, q in inside.items() if free[cell_of(grid, q)]}
     if not clear:
         raise PlanningError(occupied, f'{role} {_describe(inside)} is in an obstructed cell')
@@ -363,7 +379,9 @@ class _Planning:
         self.problem, self.chosen, self.planner_opts = problem, chosen, planner_opts
         self.options, self.goal, self.termination = options, goal, termination
         self.stack = attitude_stack(problem, options.check_motion)
-        self.theta0 = float(problem.base_pose[2])
+        given = options.start_base_pose
+        self.given_pose = None if given is None else np.array(given, dtype=float)
+        self.theta0 = float(problem.base_pose[2] if given is None else given[2])
         reaches = getattr(chosen, 'reaches_attitude', False)
         if options.goal_base_attitude is not None and not reaches:
             raise PlanningError(PlanStatus.INVALID_REQUEST, f'{chosen.name} cannot reach a '
@@ -376,8 +394,50 @@ class _Planning:
         self.goals: dict[int, np.ndarray] = {}
 
     def start_pose(self, q_start) -> np.ndarray:
-        """Return the start state's base pose (3,): the maps' convention (module doc, step 3)."""
+        """
+        Return the start state's base pose (3,).
+
+        start_base_pose when given, else the maps' convention (module doc, step 3).
+        """
+        if self.given_pose is not None:
+            return self.given_pose.copy()
         return np.array(self.problem.base_poses(q_start), dtype=float)
+
+    def start_free(self) -> np.ndarray | None:
+        """
+        Return the cells a start may lie in (bool, grid.shape).
+
+        None (the maps' free cells) in the maps' convention; with start_base_pose the layer of its
+        attitude (problem.attitude), where the base really is.
+        """
+        if self.given_pose is None:
+            return None
+        return self.stack.free(int(self.stack.index(self.theta0)))
+
+    def check_start_state(self, q_start) -> None:
+        """
+        Refuse (INVALID_REQUEST) a start_base_pose that the maps do not describe.
+
+        Free floating: the system CoM at (q_start, start_base_pose) must be the maps' within
+        STATE_TOLERANCE (a free base keeps it: a state reached by executing a plan on these maps
+        has it); a fixed base must be at the maps' base pose.
+        """
+        if self.given_pose is None:
+            return
+        problem = self.problem
+        if problem.base_mode == 'fixed':
+            offset = float(np.max(np.abs(self.given_pose - problem.base_pose)))
+            what = f'the fixed base pose {np.round(problem.base_pose, 6).tolist()}'
+        else:
+            com = problem.model.system_com(q_start, self.given_pose)
+            offset = float(np.linalg.norm(com - problem.system_com))
+            ours = np.round(problem.system_com, 6).tolist()
+            what = f'the system CoM {np.round(com, 6).tolist()} m, not the maps {ours} m'
+        if offset > STATE_TOLERANCE:
+            raise PlanningError(PlanStatus.INVALID_REQUEST,
+                                f'start_base_pose {np.round(self.given_pose, 6).tolist()} with '
+                                f'the start joints puts {what} ({offset:.3g} away, more than '
+                                f'{STATE_TOLERANCE:g}): plan on maps built for this state')
 
     def request(self, pairing: _Pairing, draft: bool = False) -> PlanRequest:
         return PlanRequest(pairing.q_start, pairing.q_goal, self.planner_opts, self.theta0,
@@ -585,8 +645,14 @@ def plan(scenario, planner: str, start=None, goal=None, maps: CSpaceMaps | None 
         problem = planning_problem(scenario, maps)
         goal_target = as_target(goal, scenario.goal)
         work = _Planning(problem, chosen, planner_opts, plan_opts, goal_target, termination)
-        starts = endpoint_branches(problem, as_target(start, scenario.start), 'start',
-                                   plan_opts.start_branch)
+        start_target = as_target(start, scenario.start)
+        if plan_opts.start_base_pose is not None and start_target.joints is None:
+            raise PlanningError(PlanStatus.INVALID_REQUEST, 'start_base_pose needs a start '
+                                'given as joint angles (the state it holds at)')
+        starts = endpoint_branches(problem, start_target, 'start', plan_opts.start_branch,
+                                   free=work.start_free())
+        for q_start in starts.values():
+            work.check_start_state(q_start)
         goals = endpoint_branches(problem, goal_target, 'goal', plan_opts.goal_branch,
                                   work.goal_attitude)
         work.goals = goals

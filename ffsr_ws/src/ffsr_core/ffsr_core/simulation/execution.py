@@ -22,6 +22,10 @@ from ffsr_core.cspace import robot_collides
 from ffsr_core.dynamics import DisturbanceSummary, integrate_base_motion
 import numpy as np
 
+# How far (rad for joints, m and rad for the base pose) a trajectory that continues another
+# may start from that one's state at the hand-over (Execution.continue_from).
+HANDOVER_TOLERANCE = 1e-6
+
 
 class Execution:
     """
@@ -35,7 +39,8 @@ class Execution:
     State after each :meth:`advance`: t (s), q (n,), qdot (n,), pose (3,), disturbance
     (DisturbanceSummary since the start), collided (ids of every obstacle touched so
     far), in_contact (touching one at t). motion: the BaseMotion of the whole
-    trajectory, integrated here.
+    trajectory, integrated here. origin_pose (3,): the pose the disturbance counts from,
+    this trajectory's first unless it continues another (:meth:`continue_from`).
     """
 
     def __init__(self, model, times, positions, velocities, base_pose, goal_point=None):
@@ -47,6 +52,7 @@ class Execution:
         self.t = 0.0
         self.q, self.qdot = self.positions[0], self.velocities[0]
         self.start_pose = self.pose = np.asarray(base_pose, dtype=float).reshape(3)
+        self.origin_pose = self.start_pose
         self.motion = integrate_base_motion(model, (self.times, self.positions), self.start_pose)
         self.disturbance = DisturbanceSummary()
         self.collided: set = set()
@@ -82,6 +88,34 @@ class Execution:
             return None
         return float(np.linalg.norm(self.end_effector - self.goal_point))
 
+    def state_at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Return the joints (n,) rad and base pose (3,) at trajectory time t (s)."""
+        sample = self.motion.sample(np.array([np.clip(t, 0.0, self.duration)]))
+        return sample.joint_positions[0], sample.base_poses[0]
+
+    def handover_error(self, previous: 'Execution', t: float) -> float:
+        """
+        Return how far this trajectory's start is from ``previous``'s state at time t (s).
+
+        The largest difference of a joint (rad) or base pose component (m, rad).
+        """
+        q, pose = previous.state_at(t)
+        return float(max(np.max(np.abs(self.positions[0] - q)),
+                         np.max(np.abs(self.start_pose - pose))))
+
+    def continue_from(self, previous: 'Execution') -> None:
+        """
+        Make this execution, not yet advanced, the continuation of ``previous`` (a replan).
+
+        Its disturbance counts from previous.origin_pose and goes on from previous's summary,
+        and obstacles previous touched stay touched: the summary is that of the whole motion.
+        """
+        if self.t > 0:
+            raise ValueError('an execution can only continue another before it advances')
+        self.origin_pose = previous.origin_pose
+        self.disturbance = previous.disturbance
+        self.collided = set(previous.collided)
+
     def _interpolate(self, values: np.ndarray, t) -> np.ndarray:
         """Return values (T, n) interpolated linearly at times t (...): (..., n)."""
         return np.stack([np.interp(t, self.times, values[:, k]) for k in range(values.shape[1])],
@@ -100,7 +134,7 @@ class Execution:
         inner = self.times[(self.times > self.t) & (self.times < t_end)]
         chunk = self.motion.sample(np.concatenate(([self.t], inner, [t_end])))
         q, poses = chunk.joint_positions, chunk.base_poses
-        self.disturbance = self.disturbance.extended(poses, self.start_pose,
+        self.disturbance = self.disturbance.extended(poses, self.origin_pose,
                                                      chunk.total_attitude_variation)
         contact = robot_collides(self.model, q, poses, polygons, link_geometry)
         self.in_contact = bool(contact[-1])

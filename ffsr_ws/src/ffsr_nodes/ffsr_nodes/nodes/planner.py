@@ -11,8 +11,9 @@ NO_MAP. The robot is the scenario's, or MapInfo.robot when the map server was gi
 another one. Requests go to ffsr_core.plan (every documented error is its PlanStatus,
 the same numbers as PlanPath's constants). The request's optional fields become plan()
 options only when set (conversions.plan_options: weights >= 0, goal_tolerance > 0,
-goal_base_attitude with use_goal_base_attitude), so a weight the planner does not read
-is INVALID_REQUEST naming it. A success is timed within the joint limits (parameters)
+goal_base_attitude with use_goal_base_attitude, start_base_pose with use_start_base_pose:
+a replan from where an execution got to), so a weight the planner does not read is
+INVALID_REQUEST naming it. A success is timed within the joint limits (parameters)
 and answered with the JointTrajectory (joint_1..joint_n, positions, velocities,
 accelerations), the start state it must be executed from (start_base_pose), the goal
 point, the path metrics of the executed motion (goal_error, final_base_pose) and the
@@ -22,7 +23,10 @@ plan_id, the same start state, goal point and goal base attitude).
 The action ffsr_msgs/action/ComputePlan (nav2's ComputePathToPose style) plans what the
 service plans and answers the same fields, with feedback (the stage and the time so far),
 cancel (CANCELED, at the next stage boundary: ffsr_core.Termination) and a time budget
-(TIMEOUT once it runs out, waiting for the planner included).
+(TIMEOUT once it runs out, waiting for the planner included). Its goal can mark the plan
+it publishes as one the client executes itself (execute_published false: Plan.execute)
+and as a replan (continues_plan_id, handover_time, copied into the Plan): the executive's
+plans.
 
 Calls and goals run concurrently (reentrant callback group, MultiThreadedExecutor); the
 planning itself is serialised. Service introspection is on (contents), so
@@ -207,6 +211,7 @@ class Planner(Node):
                               f'not published a complete set on {qos.MAP_INFO} and its layers')
         info, scenario, maps = ready
         map_id = info.map_id
+        response.map_id, response.map_session_id = map_id, info.session_id
         try:
             start, start_branch = endpoint_spec(request.start)
             goal, goal_branch = endpoint_spec(request.goal)
@@ -248,7 +253,11 @@ class Planner(Node):
             trajectory=response.trajectory, start_base_pose=response.start_base_pose,
             goal_point=response.goal_point, has_goal_base_attitude=has_attitude,
             goal_base_attitude=float(result.goal_base_attitude) if has_attitude else 0.0,
-            metrics=response.metrics, planning_time=response.planning_time))
+            metrics=response.metrics, planning_time=response.planning_time,
+            # A service call's plan is executed by whoever follows /ffsr/plan; a goal's says.
+            execute=getattr(request, 'execute_published', True),
+            continues_plan_id=getattr(request, 'continues_plan_id', ''),
+            handover_time=float(getattr(request, 'handover_time', 0.0))))
         m = result.metrics
         self.get_logger().info(
             f'{response.plan_id}: {planner} on maps #{map_id}, branches {result.start_branch}->'

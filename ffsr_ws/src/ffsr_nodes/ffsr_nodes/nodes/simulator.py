@@ -9,8 +9,16 @@ disturbance as the result, cancel), /ffsr/plan (ffsr_msgs/Plan, the planner's la
 plans; one published before the simulator started is not executed) and
 /ffsr/execute_trajectory (trajectory_msgs/JointTrajectory, plan_id ""). Whatever arrives
 preempts the execution under way (an action goal ends PREEMPTED): no queue builds up
-behind a slow trajectory. Each starts at its first point from rest, zero momentum, with the base at
-the start state it was planned from: a Plan's ``start_base_pose`` (one source of truth
+behind a slow trajectory. A plan published with execute false is left to its client. A
+goal whose plan continues another (Plan.continues_plan_id: a replan) hands over instead:
+the running plan goes on to the plan's handover_time, then the new one takes over in the
+same step, without a stop; it must start at that state (ffsr_core.HANDOVER_TOLERANCE),
+or, when that plan stopped (cancelled) exactly there, it starts at once. Its disturbance
+goes on from that plan's (Execution.continue_from), so its BaseDisturbance describes the
+whole motion since the first plan's start.
+
+Each starts at its first point from rest, zero momentum, with the base at the start
+state it was planned from: a Plan's ``start_base_pose`` (one source of truth
 for maps, planner, metrics and simulator), and only for a trajectory sent directly,
 which carries none, the ``base_pose`` parameter (default: the scenario's). It is run
 by ffsr_core.Execution: the joints follow the trajectory's points, linearly in between
@@ -44,7 +52,7 @@ import math
 import threading
 import time
 
-from ffsr_core import Execution, load_robot, robot_urdf
+from ffsr_core import Execution, HANDOVER_TOLERANCE, load_robot, robot_urdf
 from ffsr_core.cspace import LINK_GEOMETRIES
 from ffsr_msgs.action import ExecutePlan
 from ffsr_msgs.msg import BaseDisturbance, MapInfo, ObstacleArray, Plan
@@ -95,7 +103,8 @@ class _Run:
     One execution: its plan_id, ffsr_core Execution, the action goal if it came as one.
 
     outcome (an ExecutePlan.Result code) and text are set once, when it ends, and
-    ``ended`` is set then.
+    ``ended`` is set then. successor: (the _Run of a replan, its hand-over time s) while
+    one waits to take over from this one.
     """
 
     plan_id: str
@@ -104,6 +113,7 @@ class _Run:
     outcome: int | None = None
     text: str = ''
     ended: threading.Event = field(default_factory=threading.Event)
+    successor: tuple | None = None
 
     @property
     def label(self) -> str:
@@ -129,6 +139,7 @@ class Simulator(Node):
         # The _Run under way (None: idle). Its base motion was integrated as it arrived,
         # outside the steps; the lock keeps steps, arrivals and cancels apart.
         self.run = None
+        self.last_run = None   # the _Run that ended last (a replan may continue it)
         self.lock = threading.Lock()
         self.last_step = time.monotonic()
         self.q, self.pose = q0, np.asarray(self.params['base_pose'], dtype=float)
@@ -198,6 +209,10 @@ class Simulator(Node):
             self._publish_markers(False)
 
     def _on_plan(self, msg: Plan):
+        if not msg.execute:
+            self.get_logger().info(f'not executing {msg.plan_id} from {qos.PLAN}: its client '
+                                   f'executes it (through {qos.EXECUTE})')
+            return
         if Time.from_msg(msg.header.stamp) < self.started_at:
             self.get_logger().info(f'not executing {msg.plan_id}: planned before this simulator '
                                    'started')
@@ -238,11 +253,18 @@ class Simulator(Node):
             + (f' (preempting {previous.label})' if previous is not None else ''))
 
     def _end(self, run: _Run, outcome: int, text: str):
-        """End ``run`` (under the lock) with an ExecutePlan.Result code."""
+        """End ``run`` (under the lock) with an ExecutePlan.Result code, and its successor."""
         if self.run is run:
             self.run = None
+            self.last_run = run
+        elif self.run is not None and self.run.successor and self.run.successor[0] is run:
+            self.run.successor = None
         run.outcome, run.text = outcome, text
         run.ended.set()
+        if run.successor is not None:
+            successor, run.successor = run.successor[0], None
+            self._end(successor, outcome, f'{run.label}, which it was to continue, ended '
+                      f'before the hand-over ({text})')
         if outcome in (R.PREEMPTED, R.CANCELED):
             self.get_logger().info(f'stopped {run.label} at {run.execution.t:.2f} s: {text}')
 
@@ -258,17 +280,63 @@ class Simulator(Node):
             return R(error_code=R.INVALID_GOAL, error_string=str(err),
                      disturbance=BaseDisturbance(plan_id=plan.plan_id))
         run = _Run(plan.plan_id, execution, goal_handle)
-        self._start(run)
+        if plan.continues_plan_id:
+            problem = self._hand_over(run, plan.continues_plan_id, plan.handover_time)
+            if problem:
+                self.get_logger().error(f'refusing the replan {plan.plan_id!r}: {problem}')
+                goal_handle.abort()
+                return R(error_code=R.INVALID_GOAL, error_string=problem,
+                         disturbance=BaseDisturbance(plan_id=plan.plan_id))
+        else:
+            self._start(run)
         while not run.ended.wait(CANCEL_POLL):
             if goal_handle.is_cancel_requested:
                 with self.lock:
                     if not run.ended.is_set():
                         self._end(run, R.CANCELED, 'cancelled')
         result = R(error_code=run.outcome, error_string=run.text, disturbance=disturbance_msg(
-            run.plan_id, run.execution, self.get_clock().now().to_msg()))
+            run.plan_id, run.execution, self.get_clock().now().to_msg()),
+            positions=[float(v) for v in run.execution.q])
         {R.SUCCESSFUL: goal_handle.succeed, R.CANCELED: goal_handle.canceled}.get(
             run.outcome, goal_handle.abort)()
         return result
+
+    def _hand_over(self, run: _Run, plan_id: str, at: float) -> str:
+        """
+        Make ``run`` take over from plan ``plan_id`` at its trajectory time ``at`` (s).
+
+        While that plan runs (it goes on to ``at`` first), or at once when it is the last one
+        and stopped exactly there. Return why not ('' when it will).
+        """
+        with self.lock:
+            current, last = self.run, self.last_run
+            running = current is not None and current.plan_id == plan_id
+            if running:
+                previous = current.execution
+                if not previous.t <= at <= previous.duration:
+                    return (f'{plan_id} is at {previous.t:.3f} s of {previous.duration:.3f} s, '
+                            f'the hand-over time {at:.3f} s is past or beyond it')
+            elif current is None and last is not None and last.plan_id == plan_id:
+                previous = last.execution
+                if abs(previous.t - at) > 1e-9:
+                    return (f'{plan_id} stopped at {previous.t:.3f} s, not at the hand-over '
+                            f'time {at:.3f} s')
+            else:
+                busy = 'nothing' if current is None else current.label
+                return f'{plan_id} is neither executing nor the last plan stopped ({busy} is)'
+            error = run.execution.handover_error(previous, at)
+            if error > HANDOVER_TOLERANCE:
+                return (f"it starts {error:.3g} from {plan_id}'s state at {at:.3f} s (more "
+                        f'than {HANDOVER_TOLERANCE:g})')
+            if running:
+                if current.successor is not None:
+                    self._end(current.successor[0], R.PREEMPTED, f'replaced by {run.label}')
+                current.successor = (run, at)
+            else:
+                run.execution.continue_from(previous)
+                self.run, self.last_step = run, time.monotonic()
+        self.get_logger().info(f'{run.label} continues {plan_id} from {at:.3f} s')
+        return ''
 
     def _step(self):
         with self.lock:
@@ -277,9 +345,15 @@ class Simulator(Node):
                 return
             now = time.monotonic()
             ex = run.execution
-            ex.advance(ex.t + (now - self.last_step) * self.params['time_scale'], self.polygons,
-                       self.params['link_geometry'])
+            target = ex.t + (now - self.last_step) * self.params['time_scale']
             self.last_step = now
+            if run.successor is not None and target >= run.successor[1]:
+                (successor, at), run.successor = run.successor, None
+                ex.advance(at, self.polygons, self.params['link_geometry'])
+                self._end(run, R.PREEMPTED, f'handed over to {successor.label} at {at:.3f} s')
+                successor.execution.continue_from(ex)
+                self.run, run, ex, target = successor, successor, successor.execution, target - at
+            ex.advance(target, self.polygons, self.params['link_geometry'])
             self.q, self.pose = ex.q, ex.pose
             stamp = self.get_clock().now().to_msg()
             self.joint_publisher.publish(joint_state_msg(ex.q, ex.qdot, stamp))
