@@ -17,6 +17,8 @@ YAML shape (SI units, angles in rad)::
     maps: {factor: ..., scalar: ..., samples_per_cell: 9, coupling_weight: 1.0, ...}
                                      # samples_per_cell default: 3 per joint axis, 3^n
     planners: {...}                  # any other section is kept, unread, in Scenario.extra
+    extends: default                 # optional: a shipped scenario (or a path relative to
+                                     # this file) whose sections this file's replace, whole
 
 ``maps`` keys are MapOptions' fields (cspace.hybrid_map) except base_mode, base_pose
 and reference_q. ``base.pose`` is the base CoM position and attitude at the START
@@ -333,6 +335,36 @@ def scenario_from_dict(data: Mapping, folder: Path | None = None, source=None) -
     return partial.with_targets(data['start'], data['goal'])
 
 
+def _scenario_path(source, relative_to: Path | None = None) -> Path:
+    """Return the YAML file of a shipped scenario name or a path (relative to ``relative_to``)."""
+    path = Path(source)
+    if isinstance(source, str) and not _looks_like_path(source) and not path.is_file():
+        shipped = resources.files('ffsr_core').joinpath('scenarios')
+        names = sorted(p.name[:-5] for p in shipped.iterdir() if p.name.endswith('.yaml'))
+        if source not in names:
+            raise ScenarioError('scenario', f'unknown scenario {source!r}; shipped: '
+                                f"{', '.join(names)} (or give a path to a YAML file)")
+        return Path(str(shipped.joinpath(f'{source}.yaml')))
+    return path if relative_to is None or path.is_absolute() else relative_to / path
+
+
+def _scenario_data(path: Path, extended: tuple = ()):
+    """Return the YAML of ``path``, on top of the scenario it ``extends`` (module doc)."""
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ScenarioError('scenario', f'invalid YAML: {exc}', str(path)) from None
+    if not isinstance(data, Mapping) or 'extends' not in data:
+        return data
+    base = _scenario_path(data['extends'], path.parent)
+    if base.resolve() in extended:
+        raise ScenarioError('extends', f'{data["extends"]!r} extends itself', str(path))
+    under = _scenario_data(base, (*extended, path.resolve()))
+    if not isinstance(under, Mapping):
+        raise ScenarioError('extends', f'{base} is not a scenario mapping', str(path))
+    return {**under, **{k: v for k, v in data.items() if k != 'extends'}}
+
+
 def load_scenario(source=DEFAULT_SCENARIO) -> Scenario:
     """
     Return a Scenario from a shipped scenario name ('default'), a YAML path or a mapping.
@@ -343,17 +375,5 @@ def load_scenario(source=DEFAULT_SCENARIO) -> Scenario:
     """
     if isinstance(source, Mapping):
         return scenario_from_dict(source)
-    path = Path(source)
-    if isinstance(source, str) and not _looks_like_path(source) and not path.is_file():
-        shipped = resources.files('ffsr_core').joinpath('scenarios')
-        names = sorted(p.name[:-5] for p in shipped.iterdir() if p.name.endswith('.yaml'))
-        if source not in names:
-            raise ScenarioError('scenario', f'unknown scenario {source!r}; shipped: '
-                                f"{', '.join(names)} (or give a path to a YAML file)")
-        path = Path(str(shipped.joinpath(f'{source}.yaml')))
-    text = path.read_text()
-    try:
-        data = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ScenarioError('scenario', f'invalid YAML: {exc}', str(path)) from None
-    return scenario_from_dict(data, path.parent, str(path))
+    path = _scenario_path(source)
+    return scenario_from_dict(_scenario_data(path), path.parent, str(path))

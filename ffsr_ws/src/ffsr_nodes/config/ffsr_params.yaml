@@ -48,7 +48,7 @@ simulator:
 
 executive:
   ros__parameters:
-    planning_budget: 1.0          # s per plan and replan on the move
+    planning_budget: 2.0          # s per plan and replan on the move
     restart_budget: 10.0          # s per plan from where the robot stopped
     max_replans: 5
     handover_margin: 0.3          # s of wall clock beyond the budget before a hand-over

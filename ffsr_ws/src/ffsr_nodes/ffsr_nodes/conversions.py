@@ -21,6 +21,7 @@ from ffsr_core import (clearance_map, CouplingNormalisation, CSpaceMaps, from_oc
                        JointGrid, MapOptions, OccupancyLayout, to_occupancy_grid,
                        validate_polygons)
 from ffsr_core.cspace import MAX_VERTICES
+from ffsr_msgs.action import ReachGoal
 from ffsr_msgs.msg import (BaseDisturbance, CSpaceLayers, MapInfo, Obstacle, ObstacleArray,
                            PathMetrics, PlanEndpoint)
 from geometry_msgs.msg import Point, Point32, Polygon, Quaternion
@@ -329,6 +330,12 @@ def plan_options(request) -> dict:
             raise MessageError(f'start_base_pose must be finite, got {pose}')
         options['start_base_pose'] = pose
     return options
+
+
+def reach_result_name(code: int) -> str:
+    """Return the name of a ReachGoal.Result code (SUCCESSFUL, STOPPED, ...)."""
+    return next((k for k in ('SUCCESSFUL', 'PLAN_FAILED', 'COLLIDED', 'STOPPED', 'CANCELED',
+                             'PREEMPTED') if getattr(ReachGoal.Result, k) == code), str(code))
 
 
 def point_msg(xy) -> Point:

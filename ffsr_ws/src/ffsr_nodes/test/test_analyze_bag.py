@@ -18,6 +18,7 @@ import subprocess
 
 from builtin_interfaces.msg import Time
 from ffsr_core import build_maps, load_scenario, Trajectory
+from ffsr_core.cspace import validate_polygons
 from ffsr_msgs.msg import BaseDisturbance, PathMetrics, Plan
 from ffsr_msgs.srv import PlanPath, PlanPath_Event
 from ffsr_nodes import bag_io, conversions, qos
@@ -273,3 +274,29 @@ def test_periodic_paths_break_at_the_seam():
     line = analyze_bag.figures.periodic_segments(path, lower, upper, (False, True))
     assert np.isnan(line[2]).all() and len(line) == 5
     np.testing.assert_allclose(line[3], [1.2, 6.4 - 2 * math.pi])
+
+
+def test_the_bag_contact_check_finds_what_touches_and_only_that():
+    scenario = load_scenario()
+    robot = scenario.robot
+    q = np.linspace([1.6, 1.0], [0.4, 1.3], 30)
+    poses = np.zeros((len(q), 3))
+    tips = robot.forward_kinematics(q, poses).end_effector
+    on_the_way = [tips[20] + d for d in ((-0.05, -0.05), (0.05, -0.05), (0.05, 0.05))]
+    far = [[5.0, 5.0], [5.5, 5.0], [5.0, 5.5]]
+    rec = analyze_bag.Recording()
+    for k, (qk, pose) in enumerate(zip(q, poses)):
+        ns = START + k * 50_000_000
+        rec.joint_states.append(conversions.joint_state_msg(qk, (0, 0), stamp(ns)))
+        rec.odometry.append(conversions.odometry_msg(pose, (0, 0, 0), stamp(ns)))
+    scene = validate_polygons([{'id': 'far', 'polygon': far}])
+    crossing = validate_polygons([{'id': 'far', 'polygon': far},
+                                  {'id': 'debris', 'polygon': on_the_way}])
+    end = (START + len(q) * 50_000_000) * 1e-9
+    rec.obstacles = [conversions.obstacle_array(scene, stamp(START))]
+    assert analyze_bag.bag_contacts(rec, robot, START * 1e-9, end) == []
+    # The debris arrives before the arm gets there: touched; after it passed: not.
+    rec.obstacles.append(conversions.obstacle_array(crossing, stamp(START + 10 * 50_000_000)))
+    assert analyze_bag.bag_contacts(rec, robot, START * 1e-9, end) == ['debris']
+    rec.obstacles[-1] = conversions.obstacle_array(crossing, stamp(START + 25 * 50_000_000))
+    assert analyze_bag.bag_contacts(rec, robot, START * 1e-9, end) == []

@@ -3,20 +3,25 @@
 """
 The main job (run_demo) end to end, and its failure path.
 
-The full run starts the four nodes and the bag recorder, plans with every planner on
+The full run starts the five nodes and the bag recorder, plans with every planner on
 both pairings and attitude_restoring once, lets the simulator execute each plan and
 analyses the bag: about 20 s here. Its table must carry what the simulator reported
 during the run, and its checks must pass: every plan reached B within 1 mm and the
 attitude_restoring plan ended at its start attitude, as the simulator measured them.
+The dynamic scene (--dynamic, about 25 s in real time) must replan round the debris and
+reach B untouched, as the simulator and the bag's own contact check say.
 """
 
 import csv
 from pathlib import Path
 import re
 
+from ffsr_core import Forecast, load_scenario
 from ffsr_nodes import bag_io, qos
+from ffsr_nodes.conversions import to_seconds
+from ffsr_nodes.tools import analyze_bag
 from ffsr_nodes.tools.analyze_bag import branch_label, CONSOLE_KEY, PLAN_EVENTS
-from ffsr_nodes.tools.run_demo import PLAN_CALLS
+from ffsr_nodes.tools.run_demo import Crossing, DYNAMIC_SCENARIO, PLAN_CALLS
 from test_bag_recorder import assert_both_readers_agree
 
 FIGURES = ['coupling_map', 'obstruction_map', 'hybrid_map_paths', 'robot_snapshots',
@@ -25,7 +30,8 @@ FIGURES = ['coupling_map', 'obstruction_map', 'hybrid_map_paths', 'robot_snapsho
 EXECUTED = re.compile(r'executed (\S+) \(.*\): attitude change peak (\S+) rad, final (\S+) '
                       r'rad, base displacement peak (\S+) m, end effector (\S+) m from B, '
                       r'final attitude (\S+) rad')
-# run_demo's summary line per check (two checks).
+ROBOT = load_scenario(DYNAMIC_SCENARIO).robot
+# run_demo's summary line per check (two checks; three for the dynamic scene).
 CHECK = re.compile(r'^check (\d): (PASS|FAIL): (.*)$', re.MULTILINE)
 
 
@@ -94,3 +100,31 @@ def test_a_node_that_cannot_start_ends_the_run_with_a_message(ros_launcher, tmp_
     assert re.search(r'run_demo: FAILED: \w+ exited early with code \d+', log)
     assert 'Traceback' not in log
     assert not processes_mentioning(str(out))
+
+
+def test_the_dynamic_scene_is_replanned_round_and_checked_from_the_bag(ros_launcher, tmp_path):
+    out = tmp_path / 'out'
+    demo = ros_launcher.start_executable('ffsr_nodes', 'run_demo', '--output', str(out),
+                                         '--dynamic')
+    assert demo.wait(timeout=240) == 0
+    log = demo.log_text()
+    run = (out / 'latest').resolve()
+    assert 'Traceback' not in log
+    checks = CHECK.findall(log)
+    assert [n for n, _, _ in checks] == ['1', '2', '3']
+    assert all(verdict == 'PASS' for _, verdict, _ in checks), checks
+    with open(run / 'analysis' / 'replanning.csv') as f:
+        (row,) = list(csv.DictReader(f))
+    assert int(row['replans']) >= 1 and row['bag_contact'] == 'none'
+    assert row['sim_collided'] in ('False', 'no') and float(row['sim_goal_error']) <= 1e-3
+    # The debris, where it ends, lies across the first plan: the rest of it would touch it.
+    crossing = Crossing.of(DYNAMIC_SCENARIO)
+    rec = analyze_bag.read_recording(run / 'bag')
+    first = next(p for p in rec.plans if p.plan_id == row['plans'].split()[0])
+    times = [to_seconds(p.time_from_start) for p in first.trajectory.points]
+    positions = [list(p.positions) for p in first.trajectory.points]
+    contact = Forecast(ROBOT, times, positions, 0.0, first.start_base_pose).first_contact(
+        [crossing.obstacle])
+    assert contact is not None and contact.time > float(row['handovers'].split()[0])
+    assert (run / 'analysis' / 'replanned_paths.png').stat().st_size > 20_000
+    assert not processes_mentioning(str(run))

@@ -34,12 +34,13 @@ from dataclasses import dataclass, field
 import threading
 import time
 
-from ffsr_core import Forecast, load_robot
+from ffsr_core import Forecast, load_robot, PlanStatus
 from ffsr_core.cspace import LINK_GEOMETRIES
 from ffsr_msgs.action import ComputePlan, ExecutePlan, ReachGoal
 from ffsr_msgs.msg import MapInfo, Plan, PlanEndpoint
 from ffsr_nodes import qos
-from ffsr_nodes.conversions import duration_msg, polygons_from_msgs, to_seconds
+from ffsr_nodes.conversions import (duration_msg, polygons_from_msgs, reach_result_name,
+                                    to_seconds)
 from ffsr_nodes.parameters import NodeParameters, Param, run
 from ffsr_nodes.processes import wait_until
 from rclpy.action import ActionClient, ActionServer, CancelResponse
@@ -51,12 +52,12 @@ POLL = 0.02                # s between looks at the execution, the maps and a ca
 RESPONSE_TIMEOUT = 10.0    # s for an action server to accept a goal or answer a cancel
 PLAN_MESSAGE_TIMEOUT = 5.0  # s for a plan's message on /ffsr/plan after its result
 PLANNING_SLACK = 5.0       # s past the budget before a planning answer counts as lost
-MAP_RETRIES = 3            # plans made again when the answer came from older maps
+MAP_RETRIES = 3            # plans in a row on older maps that touch the newest obstacles
 R = ReachGoal.Result
 E = ExecutePlan.Result
 
 PARAMS = [
-    Param('planning_budget', 1.0, 'Time budget of each plan and replan on the move '
+    Param('planning_budget', 2.0, 'Time budget of each plan and replan on the move '
           '(ComputePlan time_budget), s; a goal may set its own.', range=(0.05, 120.0)),
     Param('restart_budget', 10.0, 'Time budget of a plan from where the robot stopped (it '
           'holds still meanwhile), s.', range=(0.05, 600.0)),
@@ -166,7 +167,7 @@ class Executive(Node):
             code, text, plan_code = R.STOPPED, f'internal error: {err!r}', 0
             self.get_logger().error(f'reach_goal failed: {err!r}')
         result = mission.result(code, text, plan_code)
-        line = (f'goal {code_name(code)} after {len(mission.executions)} plans '
+        line = (f'goal {reach_result_name(code)} after {len(mission.executions)} plans '
                 f'({mission.replans} replans)' + (f': {text}' if text else ''))
         # (rclpy refuses one call site logging at two severities.)
         if code == R.SUCCESSFUL:
@@ -176,13 +177,6 @@ class Executive(Node):
         {R.SUCCESSFUL: goal_handle.succeed, R.CANCELED: goal_handle.canceled}.get(
             code, goal_handle.abort)()
         return result
-
-
-def code_name(code: int) -> str:
-    """Return the name of a ReachGoal.Result code."""
-    return {R.SUCCESSFUL: 'SUCCESSFUL', R.PLAN_FAILED: 'PLAN_FAILED', R.COLLIDED: 'COLLIDED',
-            R.STOPPED: 'STOPPED', R.CANCELED: 'CANCELED', R.PREEMPTED: 'PREEMPTED'}.get(
-                code, str(code))
 
 
 class _Mission:
@@ -205,6 +199,10 @@ class _Mission:
 
     # ------------------------------------------------------------- the loop
     def run(self) -> None:
+        if not wait_until(lambda: self.node.info is not None, RESPONSE_TIMEOUT):
+            raise Stop(R.PLAN_FAILED, f'no maps on {qos.MAP_INFO} within {RESPONSE_TIMEOUT:g} '
+                       's: the executive checks plans against their obstacles',
+                       PlanStatus.NO_MAP)
         self.execute(self.plan(self.request.start, None))
         while True:
             self.wait_for(lambda: self.current.result is not None
@@ -221,43 +219,52 @@ class _Mission:
             self.check()
 
     def check(self) -> None:
-        """Check the rest of the running plan against the newest obstacles; replan if blocked."""
-        node, ex = self.node, self.current
-        self.checked = node.maps_seen
-        info, polygons = node.info, node.polygons
-        t, pose = ex.state()
-        forecast = self.forecast(ex, t, pose)
-        contact = forecast.first_contact(polygons, node.params['link_geometry'])
-        if contact is None:
-            self.log.info(f'maps #{info.map_id}: the rest of {ex.plan.plan_id} from {t:.2f} s '
-                          'is clear')
-            return
-        what = (f'maps #{info.map_id}: {ex.plan.plan_id} would touch '
-                f'{", ".join(contact.obstacles)} at {contact.time:.2f} s (now {t:.2f} s)')
-        if self.replans >= self.max_replans:
-            self.stop_and_replan(what, contact.time, f'max_replans {self.max_replans} reached')
-            return
-        margin = self.speed * node.params['handover_margin']
-        lead = self.speed * self.budget + margin
-        at = t + lead
-        if at + margin >= contact.time:
-            self.stop_and_replan(what, contact.time, f'no time to replan on the move (lead '
-                                 f'{lead:.2f} s of trajectory)')
-            return
-        self.log.warning(f'{what}; replanning from its state at {at:.2f} s')
-        q, pose_at = forecast.state_at(at)
-        self.stage = f'replanning: {what}'
-        try:
-            plan = self.plan(joints_endpoint(q), pose_at, ex.plan.plan_id, at, contact.time)
-            self.execute(plan, contact.time)
-        except Stop as stop:
-            if stop.code in (R.CANCELED, R.PREEMPTED):
-                raise
-            self.stop_and_replan(what, contact.time, stop.text)
-            return
-        self.replans += 1
+        """
+        Check the rest of the running plan against the newest obstacles; replan if blocked.
 
-    def stop_and_replan(self, what: str, contact_time: float, why: str) -> None:
+        A replan planned on maps that an obstacle's further motion made old, and that touches
+        it where it is now, is made again from a new decision on the newest maps.
+        """
+        for _ in range(MAP_RETRIES):
+            node, ex = self.node, self.current
+            self.checked = node.maps_seen
+            info, polygons = node.info, node.polygons
+            t, pose = ex.state()
+            forecast = self.forecast(ex, t, pose)
+            contact = forecast.first_contact(polygons, node.params['link_geometry'])
+            if contact is None:
+                self.log.info(f'maps #{info.map_id}: the rest of {ex.plan.plan_id} from '
+                              f'{t:.2f} s is clear')
+                return
+            what = (f'maps #{info.map_id}: {ex.plan.plan_id} would touch '
+                    f'{", ".join(contact.obstacles)} at {contact.time:.2f} s (now {t:.2f} s)')
+            if self.replans >= self.max_replans:
+                return self.stop_and_replan(what, f'max_replans {self.max_replans} reached')
+            margin = self.speed * node.params['handover_margin']
+            lead = self.speed * self.budget + margin
+            at = t + lead
+            if at + margin >= contact.time:
+                return self.stop_and_replan(what, 'no time to replan on the move (lead '
+                                            f'{lead:.2f} s of trajectory)')
+            self.log.warning(f'{what}; replanning from its state at {at:.2f} s')
+            q, pose_at = forecast.state_at(at)
+            self.stage = f'replanning: {what}'
+            try:
+                plan = self.plan(joints_endpoint(q), pose_at, ex.plan.plan_id, at,
+                                 contact.time, once=True)
+                if plan is None:
+                    continue
+                self.execute(plan, contact.time)
+            except Stop as stop:
+                if stop.code in (R.CANCELED, R.PREEMPTED):
+                    raise
+                return self.stop_and_replan(what, stop.text)
+            self.replans += 1
+            return
+        self.stop_and_replan(what, f'the obstacles moved again during each of {MAP_RETRIES} '
+                             'replans')
+
+    def stop_and_replan(self, what: str, why: str) -> None:
         """Stop the robot (module doc, step 4), then plan from there or end STOPPED."""
         self.log.warning(f'{what}: stopping ({why})')
         self.stage = f'stopping: {what}'
@@ -286,12 +293,15 @@ class _Mission:
 
     # -------------------------------------------------------------- actions
     def plan(self, start: PlanEndpoint, start_pose, continues: str = '', at: float = 0.0,
-             contact_time: float | None = None, budget: float | None = None) -> Plan:
+             contact_time: float | None = None, budget: float | None = None,
+             once: bool = False) -> Plan | None:
         """
         Return the Plan (as published) from ``start`` (and base pose ``start_pose``).
 
         On the newest maps, within ``budget`` s (None: the goal's); Stop(PLAN_FAILED) when
-        planning fails (or Stop(STOPPED) for a replan that fails).
+        planning fails (or Stop(STOPPED) for a replan that fails). A plan that newer maps made
+        old and that touches their obstacles is made again, or with ``once`` (a hand-over,
+        whose time runs) is None.
         """
         r = self.request
         budget = self.budget if budget is None else budget
@@ -300,7 +310,8 @@ class _Mission:
             length_weight=r.length_weight, goal_tolerance=r.goal_tolerance,
             use_goal_base_attitude=r.use_goal_base_attitude,
             goal_base_attitude=r.goal_base_attitude, time_budget=duration_msg(budget),
-            execute_published=False, continues_plan_id=continues, handover_time=float(at))
+            execute_published=False, continues_plan_id=continues, handover_time=float(at),
+            min_map_id=self.node.info.map_id)
         if self.executions and not r.use_goal_base_attitude \
                 and self.executions[0].plan.has_goal_base_attitude:
             # A replan ends where the first plan was to end (attitude_restoring: its start's).
@@ -308,22 +319,37 @@ class _Mission:
             goal.goal_base_attitude = self.executions[0].plan.goal_base_attitude
         if start_pose is not None:
             goal.use_start_base_pose, goal.start_base_pose = True, [float(v) for v in start_pose]
-        for _ in range(MAP_RETRIES):
-            newest = self.node.info
+        for attempt in range(1, MAP_RETRIES + 1):
             result = self.action_result(self.node.planner, goal, budget + PLANNING_SLACK,
                                         'the planner', contact_time)
             if result.error_code != 0:
                 raise Stop(R.PLAN_FAILED if not self.executions else R.STOPPED,
                            f'planning failed ({result.error_code}): {result.error_msg}',
                            result.error_code)
-            if newest is None or (result.map_session_id, result.map_id) == (
-                    newest.session_id, newest.map_id) or result.map_id > newest.map_id:
+            if not wait_until(lambda: result.plan_id in self.node.plans, PLAN_MESSAGE_TIMEOUT):
+                raise Stop(R.STOPPED, f'{result.plan_id} never arrived on {qos.PLAN}')
+            plan = self.node.plans[result.plan_id]
+            newest = self.node.info
+            if (result.map_session_id, result.map_id) == (newest.session_id, newest.map_id):
                 break
-            self.log.info(f'{result.plan_id} was planned on maps #{result.map_id}, not the '
-                          f'newest #{newest.map_id}: planning again')
-        if not wait_until(lambda: result.plan_id in self.node.plans, PLAN_MESSAGE_TIMEOUT):
-            raise Stop(R.STOPPED, f'{result.plan_id} never arrived on {qos.PLAN}')
-        plan = self.node.plans[result.plan_id]
+            # Planned on maps older than the newest obstacles: good if its motion is clear
+            # of them (the exact check), else made again.
+            contact = Forecast(self.node.model, *trajectory_points(plan), 0.0,
+                               plan.start_base_pose).first_contact(
+                                   self.node.polygons, self.node.params['link_geometry'])
+            if contact is None:
+                break
+            if once:
+                self.log.info(f'{result.plan_id}, planned on maps #{result.map_id}, touches '
+                              f'{", ".join(contact.obstacles)} of the newest maps '
+                              f'#{newest.map_id}: deciding again')
+                return None
+            if attempt == MAP_RETRIES:
+                raise Stop(R.STOPPED, f'{MAP_RETRIES} plans in a row touched obstacles that '
+                           'moved while they were planned')
+            self.log.info(f'{result.plan_id}, planned on maps #{result.map_id}, touches '
+                          f'{", ".join(contact.obstacles)} of the newest maps #{newest.map_id}: '
+                          'planning again')
         self.log.info(f'{plan.plan_id}: {plan.planner} on maps #{plan.map_id}, trajectory '
                       f'{to_seconds(plan.trajectory.points[-1].time_from_start):.2f} s'
                       + (f', continuing {continues} from {at:.2f} s' if continues else ''))
@@ -413,10 +439,8 @@ class _Mission:
 
     # -------------------------------------------------------------- reports
     def forecast(self, ex: _Execution, t: float, pose) -> Forecast:
-        times = [to_seconds(p.time_from_start) for p in ex.plan.trajectory.points]
-        positions = [list(p.positions) for p in ex.plan.trajectory.points]
         self.speed = measured_speed(ex.speed_samples, self.speed)
-        return Forecast(self.node.model, times, positions, t, pose)
+        return Forecast(self.node.model, *trajectory_points(ex.plan), t, pose)
 
     def feedback(self, ex: _Execution) -> None:
         fb = ex.feedback
@@ -433,6 +457,13 @@ class _Mission:
         if last is not None:
             result.disturbance, result.positions = last.disturbance, last.positions
         return result
+
+
+def trajectory_points(plan: Plan):
+    """Return a plan's trajectory as times (T,) s and positions (T, n) rad."""
+    points = plan.trajectory.points
+    return ([to_seconds(p.time_from_start) for p in points],
+            [list(p.positions) for p in points])
 
 
 def joints_endpoint(q) -> PlanEndpoint:

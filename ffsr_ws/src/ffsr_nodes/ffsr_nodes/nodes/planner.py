@@ -196,22 +196,29 @@ class Planner(Node):
             self.get_logger().error(f'planning failed: {traceback.format_exc()}')
         return response
 
-    def _wait_for_planner(self, termination) -> None:
-        """Take the planning lock, checking the goal's budget and cancel request meanwhile."""
-        while not self.plan_lock.acquire(timeout=WAIT_POLL):
+    def _wait_for_planner(self, termination, min_map_id: int = 0) -> None:
+        """
+        Take the planning lock, checking the goal's budget and cancel request meanwhile.
+
+        With maps #min_map_id or newer ready (of the session of the maps the planner has).
+        """
+        while True:
+            if self.plan_lock.acquire(timeout=WAIT_POLL):
+                if self.ready[0].map_id >= min_map_id:
+                    return
+                self.plan_lock.release()
+                stage = f'waiting for maps #{min_map_id} (have #{self.ready[0].map_id})'
+                termination.check(stage)
+                time.sleep(WAIT_POLL)
             termination.check('waiting for the planner')
 
     def _answer(self, request, response, termination):
-        ready = self.ready
         planner = request.planner or self.params['default_planner']
         response.planner = planner
         response.start_branch = response.goal_branch = -1  # until a pairing was planned
-        if ready is None:
+        if self.ready is None:
             return self._fail(response, PlanStatus.NO_MAP, 'no maps yet: the map server has '
                               f'not published a complete set on {qos.MAP_INFO} and its layers')
-        info, scenario, maps = ready
-        map_id = info.map_id
-        response.map_id, response.map_session_id = map_id, info.session_id
         try:
             start, start_branch = endpoint_spec(request.start)
             goal, goal_branch = endpoint_spec(request.goal)
@@ -221,9 +228,13 @@ class Planner(Node):
         values = self.params.values()
         termination = termination or Termination()
         try:
-            self._wait_for_planner(termination)
+            self._wait_for_planner(termination, getattr(request, 'min_map_id', 0))
         except PlanningError as err:
             return self._fail(response, err.status, err.message)
+        # The newest maps prepared: those that came in while the request waited included.
+        info, scenario, maps = self.ready
+        map_id = info.map_id
+        response.map_id, response.map_session_id = map_id, info.session_id
         try:
             result = plan(scenario, planner, start, goal, maps, termination,
                           start_branch=start_branch, goal_branch=goal_branch, trajectory=True,

@@ -31,7 +31,9 @@ import math
 from pathlib import Path
 import sys
 
-from ffsr_core import attitude_change_along_path, load_robot, PlanStatus
+from ffsr_core import (attitude_change_along_path, integrate_base_motion, load_robot,
+                       PlanStatus)
+from ffsr_core.cspace import robot_boxes
 from ffsr_core.report import (END_COLUMNS, GLOSSARY, glossary, markdown_table, METRIC_COLUMNS,
                               METRIC_KEYS, metric_values, text_table, write_table_csv, yes_no)
 from ffsr_nodes import bag_io, qos
@@ -39,6 +41,7 @@ from ffsr_nodes.conversions import joint_names, maps_from_grids, to_seconds
 from ffsr_nodes.tools import figures
 import numpy as np
 from rosbags.highlevel import AnyReaderError
+from shapely.geometry import Polygon as ShapelyPolygon
 
 REQUEST_RECEIVED, RESPONSE_SENT = 1, 2  # service_msgs/ServiceEventInfo.event_type
 JOINTS = 2         # the maps (OccupancyGrid layers) and the figures are of two-joint arms
@@ -89,7 +92,22 @@ DESCRIPTIONS = {
     'sim_collided': 'whether the executed motion touched an obstacle (simulator)',
     'sim_goal_error': 'goal err as the simulator measured it, m',
     'sim_final_base_theta': 'final th0 as the simulator measured it, rad (frame world)',
+    'replans': 'plans made while it executed, each taking over from the one before '
+               '(replanning.csv: their plan ids and hand-over times, s)',
+    'bag_contact': 'obstacles touched by the recorded motion (joint states and odometry '
+                   'against the obstacles of the moment, by shapely: not the collision code '
+                   'of the suite)',
 }
+# A goal reached with replans (the executive's ReachGoal), measured over the whole motion.
+MOTION_COLUMNS = (
+    ('label', 'goal', '{}'), ('replans', 'replans', '{}'),
+    ('sim_goal_error', 'sim goal err [m]', '{:.1e}'),
+    ('sim_peak_attitude_change', 'sim peak |dth0| [rad]', '{:.4f}'),
+    ('sim_final_attitude_change', 'sim final dth0 [rad]', '{:+.4f}'),
+    ('sim_collided', 'collided', yes_no), ('bag_contact', 'bag contact', '{}'))
+MOTION_KEYS = ('label', 'plans', 'replans', 'handovers', 'sim_goal_error',
+               'sim_peak_attitude_change', 'sim_final_attitude_change', 'sim_collided',
+               'bag_contact')
 NAN = float('nan')
 # What a bag that cannot be analysed raises.
 ANALYSIS_ERRORS = (OSError, ValueError, LookupError, AnyReaderError)
@@ -106,6 +124,7 @@ class Recording:
     disturbances: dict = field(default_factory=dict)   # plan_id -> [BaseDisturbance]
     joint_states: list = field(default_factory=list)   # JointState
     odometry: list = field(default_factory=list)       # Odometry
+    obstacles: list = field(default_factory=list)      # ObstacleArray
 
     def final(self, plan_id: str):
         """
@@ -124,7 +143,7 @@ def read_recording(bag: Path) -> Recording:
     rec = Recording()
     layer_kinds = {topic: kind for kind, topic in qos.MAP_LAYERS.items()}
     wanted = set(layer_kinds) | {qos.MAP_INFO, qos.PLAN, PLAN_EVENTS, qos.BASE_DISTURBANCE,
-                                 qos.JOINT_STATES, qos.BASE_ODOM}
+                                 qos.JOINT_STATES, qos.BASE_ODOM, qos.OBSTACLES}
     requests, answered = {}, []   # (client, sequence number) -> request; (request, response)
     with bag_io.open_reader(bag) as reader:
         connections = [c for c in reader.connections if c.topic in wanted]
@@ -149,6 +168,8 @@ def read_recording(bag: Path) -> Recording:
                 rec.joint_states.append(msg)
             elif topic == qos.BASE_ODOM:
                 rec.odometry.append(msg)
+            elif topic == qos.OBSTACLES:
+                rec.obstacles.append(msg)
     rec.calls = [response for k, (request, response) in enumerate(answered)
                  if not _retried(request, response, answered[k + 1:])]
     return rec
@@ -263,6 +284,88 @@ def measured_motion(rec: Recording, plan_id: str, n: int):
     return elapsed, q, poses[nearest]
 
 
+def replan_chains(rec: Recording) -> list[list]:
+    """
+    Return the goals reached with replans: per chain its Plans, the first, then each replan.
+
+    A replan names the plan it continues (Plan.continues_plan_id); of two continuing one plan
+    (a hand-over refused, then a plan from where the robot stopped) the later counts.
+    """
+    successor = {p.continues_plan_id: p for p in rec.plans if p.continues_plan_id}
+    chains = []
+    for p in rec.plans:
+        if p.continues_plan_id or p.plan_id not in successor:
+            continue
+        chain = [p]
+        while chain[-1].plan_id in successor:
+            chain.append(successor[chain[-1].plan_id])
+        chains.append(chain)
+    return chains
+
+
+def planned_tip(robot, plan) -> np.ndarray:
+    """Return the end-effector path (T, 2) m of a Plan executed from its start state."""
+    times = np.array([to_seconds(p.time_from_start) for p in plan.trajectory.points])
+    path = np.array([p.positions for p in plan.trajectory.points], dtype=float)
+    motion = integrate_base_motion(robot, (times, path), plan.start_base_pose)
+    return robot.forward_kinematics(motion.joint_positions, motion.base_poses).end_effector
+
+
+def bag_contacts(rec: Recording, robot, start: float, end: float) -> list[str]:
+    """
+    Return the ids of the obstacles the robot touched between stamps start and end (s).
+
+    From the bag's own record of the motion, independently of the simulator's and planners'
+    collision code: each joint state with the odometry nearest in time, the robot's bodies
+    (ffsr_core.robot_boxes) against the obstacles last published before it, by shapely.
+    """
+    states = [m for m in rec.joint_states if start <= _stamp(m) <= end]
+    if not states or not rec.odometry or not rec.obstacles:
+        return []
+    odom_t = np.array([_stamp(m) for m in rec.odometry])
+    scene_t = np.array([_stamp(m) for m in rec.obstacles])
+    touched = set()
+    for state in states:
+        stamp = _stamp(state)
+        odom = rec.odometry[int(np.abs(odom_t - stamp).argmin())]
+        pose = (odom.pose.pose.position.x, odom.pose.pose.position.y,
+                _yaw(odom.pose.pose.orientation))
+        scene = rec.obstacles[max(int(np.searchsorted(scene_t, stamp, side='right')) - 1, 0)]
+        corners = robot_boxes(robot, np.asarray(state.position), np.asarray(pose)).corners()
+        bodies = [ShapelyPolygon(c) for c in corners]
+        for obstacle in scene.obstacles:
+            shape = ShapelyPolygon([(p.x, p.y) for p in obstacle.polygon.points])
+            if any(body.intersects(shape) for body in bodies):
+                touched.add(obstacle.id)
+    return sorted(touched)
+
+
+def motion_rows(rec: Recording, robot) -> list[dict]:
+    """
+    Return a row per goal reached with replans (MOTION_KEYS).
+
+    The measured values are the last plan's final BaseDisturbance, which covers the whole
+    motion (its disturbance goes on from its predecessors'); ``bag_contact`` is bag_contacts
+    over the span of the chain's execution.
+    """
+    rows = []
+    for chain in replan_chains(rec):
+        first, last = chain[0], chain[-1]
+        final = rec.final(last.plan_id)
+        stamps = [_stamp(m) for p in chain for m in rec.disturbances.get(p.plan_id, [])]
+        contacts = bag_contacts(rec, robot, min(stamps), max(stamps)) if stamps else []
+        rows.append({
+            'label': f'{first.planner} {branch_label(first.start_branch, last.goal_branch)}',
+            'plans': ' '.join(p.plan_id for p in chain), 'replans': len(chain) - 1,
+            'handovers': ' '.join(f'{p.handover_time:.2f}' for p in chain[1:]),
+            'sim_goal_error': NAN if final is None else final.goal_error,
+            'sim_peak_attitude_change': NAN if final is None else final.peak_attitude_change,
+            'sim_final_attitude_change': NAN if final is None else final.final_attitude_change,
+            'sim_collided': None if final is None else bool(final.collided),
+            'bag_contact': ' '.join(contacts) or 'none'})
+    return rows
+
+
 def plan_runs(rec: Recording, n: int, robot=None) -> list[figures.Run]:
     """
     Return a figures.Run per published plan.
@@ -304,7 +407,14 @@ def make_figures(rec: Recording, out: Path) -> list[Path]:
         return figures.Layer(values, grid.lower, grid.upper)
     obstacles = [np.asarray(p.vertices) for p in maps.polygons]
     ends = figures.branch_endpoints(runs)
-    return [
+    by_id = {p.plan_id: run for p, run in zip(rec.plans, runs)}
+    replanned = [figures.replanning_figure(
+        robot, layer(maps.obstructed), [by_id[p.plan_id] for p in chain],
+        [p.handover_time for p in chain[1:]], [planned_tip(robot, p) for p in chain],
+        grid.periodic, obstacles,
+        out / ('replanned_paths.png' if k == 0 else f'replanned_paths_{k + 1}.png'))
+        for k, chain in enumerate(replan_chains(rec))]
+    return replanned + [
         figures.coupling_figure(layer(maps.coupling_raw), out / 'coupling_map.png',
                                 f'{maps.options.factor}, {maps.options.scalar}', endpoints=ends),
         figures.obstruction_figure(layer(maps.obstructed), out / 'obstruction_map.png',
@@ -333,6 +443,7 @@ class Analysis:
     csv: Path
     markdown: Path
     figures: list
+    motions: list = field(default_factory=list)   # motion_rows: goals reached with replans
 
 
 def analyze(bag: Path, output: Path) -> Analysis:
@@ -340,13 +451,23 @@ def analyze(bag: Path, output: Path) -> Analysis:
     rec = read_recording(bag)
     output.mkdir(parents=True, exist_ok=True)
     rows = table_rows(rec)
+    motions = motion_rows(rec, load_robot(rec.map_info.robot)) if rec.map_info else []
     write_table_csv(rows, output / 'comparison.csv', CSV_KEYS)
+    replanned = ''
+    if motions:
+        write_table_csv(motions, output / 'replanning.csv', MOTION_KEYS)
+        replanned = (f'\n\nGoals reached with replans (one row per goal; measured over the '
+                     f'whole motion):\n\n{markdown_table(motions, MOTION_COLUMNS)}\n\n'
+                     f'{glossary(MOTION_COLUMNS, DESCRIPTIONS)}')
     (output / 'comparison.md').write_text(
         f'{markdown_table(rows, COLUMNS)}\n\nColumns (attitudes: the base angle theta0 in '
-        f'frame world, rad):\n\n{glossary(COLUMNS, DESCRIPTIONS)}\n')
-    return Analysis(rows, f'{text_table(rows, CONSOLE_COLUMNS, left=2)}\n\n{CONSOLE_KEY}',
-                    output / 'comparison.csv', output / 'comparison.md',
-                    make_figures(rec, output))
+        f'frame world, rad):\n\n{glossary(COLUMNS, DESCRIPTIONS)}{replanned}\n')
+    table = f'{text_table(rows, CONSOLE_COLUMNS, left=2)}\n\n{CONSOLE_KEY}'
+    if motions:
+        table += ('\n\nGoals reached with replans (measured over the whole motion):\n\n'
+                  + text_table(motions, MOTION_COLUMNS, left=2))
+    return Analysis(rows, table, output / 'comparison.csv', output / 'comparison.md',
+                    make_figures(rec, output), motions)
 
 
 def main(argv=None) -> int:

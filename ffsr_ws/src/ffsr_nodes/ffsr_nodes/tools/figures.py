@@ -585,3 +585,65 @@ def base_figure(runs: list[Run], out: Path) -> Path:
         ax.grid(alpha=0.3)
     _legend(axes[0])
     return _save(fig, out)
+
+
+def replanning_figure(robot, layer: Layer, chain: list[Run], handovers: list[float],
+                      planned_tips: list[np.ndarray], periodic, obstacles: list[np.ndarray],
+                      out: Path) -> Path:
+    """
+    Draw one goal reached with replans: the original plan and every replan, as planned and done.
+
+    Left, joint space over the obstruction layer of the last maps: each plan's planned path
+    (thin) and the part of it executed (thick), a dot where the next one took over. Right,
+    the workspace with the last obstacles: the end-effector paths likewise, the robot at the
+    start and where it ended. ``chain``: Runs of the plans in order (the first, then each
+    replan); ``handovers``: the trajectory time (s) at which each replan took over;
+    ``planned_tips``: each plan's end-effector path (K, 2) m as planned (executed from its
+    start state).
+    """
+    fig, body, strip = _figure(11.0, 5.0, _rows(len(chain) + 4, 3))
+    joint_ax, work_ax = body.subplots(1, 2)
+    body.suptitle('Replanning while an obstacle moves: original and replanned paths')
+    joint_ax.imshow(np.asarray(layer.values, dtype=float).T, origin='lower',
+                    extent=layer.extent, aspect='auto', cmap='Greys', vmin=0, vmax=1.5,
+                    interpolation='nearest')
+    joint_ax.set_xlabel(JOINT_AXES[0])
+    joint_ax.set_ylabel(JOINT_AXES[1])
+    joint_ax.set_title('joint space (obstructed cells grey, last maps)')
+    _inertial_axes(work_ax, obstacles)
+    work_ax.set_title('workspace: end-effector paths (last obstacles)')
+    handles = []
+    ends = list(handovers) + [None]
+    for i, (run, end, planned_tip) in enumerate(zip(chain, ends, planned_tips)):
+        colour = _colour(i)
+        name = 'original plan' if i == 0 else f'replan {i}'
+        planned = periodic_segments(run.path, layer.lower, layer.upper, periodic)
+        joint_ax.plot(planned[:, 0], planned[:, 1], color=colour, lw=0.8, ls='--')
+        work_ax.plot(planned_tip[:, 0], planned_tip[:, 1], color=colour, lw=0.8, ls='--')
+        handles.append(Line2D([], [], color=colour, lw=2.2, label=f'{name}: {run.label}'))
+        if not run.executed:
+            continue
+        done = run.t <= (np.inf if end is None else end + 1e-9)
+        executed = periodic_segments(run.q[done], layer.lower, layer.upper, periodic)
+        joint_ax.plot(executed[:, 0], executed[:, 1], color=colour, lw=2.2)
+        tip = robot.forward_kinematics(run.q, run.base).end_effector
+        work_ax.plot(tip[done, 0], tip[done, 1], color=colour, lw=2.2)
+        if end is not None and done.any():
+            joint_ax.plot(*layer.wrap(run.q[done][-1]), 'o', color='k', ms=5, zorder=5)
+            work_ax.plot(*tip[done][-1], 'o', color='k', ms=5, zorder=5)
+    first, last = chain[0], next((r for r in reversed(chain) if r.executed), None)
+    if first.executed and last is not None:
+        start = robot.forward_kinematics(first.q[0], first.base[0])
+        stop = robot.forward_kinematics(last.q[-1], last.base[-1])
+        for kin, colour, style in ((start, 'tab:green', '-'), (stop, 'tab:purple', '--')):
+            work_ax.plot(*np.vstack((kin.base_pose[:2], kin.joint_positions)).T,
+                         color=colour, ls=style, marker='o', ms=3)
+    if first.goal is not None:
+        work_ax.plot(*first.goal, 'x', color='k', ms=8, zorder=5)
+    handles += [Line2D([], [], color='0.3', lw=0.8, ls='--', label='planned, not executed'),
+                Line2D([], [], ls='', marker='o', color='k', label='hand-over'),
+                Line2D([], [], color='tab:green', marker='o', label='robot at the start'),
+                Line2D([], [], color='tab:purple', ls='--', marker='o',
+                       label='robot at the end')]
+    _strip_legend(strip, handles, 3)
+    return _save(fig, out)

@@ -4,6 +4,7 @@
 run_demo: the main job. The whole suite on one scenario, then the comparison.
 
     run_demo [--output DIR] [--scenario NAME_OR_YAML] [--time-scale X] [--keep-going]
+    run_demo --dynamic [--scenario NAME_OR_YAML] ...   the dynamic scene (below)
 
 1. Starts obstacle_input, map_server, planner, simulator (parameters: the installed
    config/ffsr_params.yaml, as the launch file, then ``<run>/run_params.yaml`` with
@@ -29,6 +30,18 @@ run_demo: the main job. The whole suite on one scenario, then the comparison.
    of its start attitude. A failed check is a warning on stderr; it does not change
    the exit code of a run that completed.
 
+``--dynamic`` (scenario default: dynamic_crossing) runs the scenario's ``crossing``
+section instead of step 2: one goal (its planner and branches) through the executive's
+/ffsr/reach_goal, the simulator at the section's time scale and the planner at its joint
+velocity limit; from the first feedback of the execution on, the section's obstacle is
+moved along its keyframes (ffsr_core.ObstacleMotion; t: s since the execution started,
+at the simulator's time scale) and sent with the scene's own obstacles to
+/ffsr/set_obstacles every ``publish_period`` s. The table then has a row for the goal
+(replans, measured goal error and disturbance, collided, and the bag's own contact
+check), the figure replanned_paths.png the original and the replanned paths, and the
+checks are: the end effector within 1 mm of B, no contact (simulator and bag), at least
+one replan.
+
 The run folder is ``DIR/<YYYYmmdd-HHMMSS>/`` (DIR: $FFSR_OUTPUT_DIR, else ./output),
 with ``DIR/latest`` pointing at it. A node that exits early, a service or map that
 never appears, or a plan that does not finish in time ends the run with a message
@@ -39,6 +52,8 @@ on; the exit code is still 1).
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass
+import math
 import os
 from pathlib import Path
 import signal
@@ -46,21 +61,25 @@ import sys
 import time
 
 from ament_index_python.packages import get_package_share_directory
-from ffsr_core import ATTITUDE_TOLERANCE, DEFAULT_GOAL_TOLERANCE, PLANNERS, PlanStatus
+from ffsr_core import (ATTITUDE_TOLERANCE, DEFAULT_GOAL_TOLERANCE, load_scenario, ObstacleMotion,
+                       PLANNERS, PlanStatus)
+from ffsr_core.cspace import validate_polygons
 from ffsr_core.report import BRANCH_PAIRINGS
+from ffsr_msgs.action import ReachGoal
 from ffsr_msgs.msg import BaseDisturbance, MapInfo, PlanEndpoint
-from ffsr_msgs.srv import PlanPath
+from ffsr_msgs.srv import PlanPath, SetObstacles
 from ffsr_nodes import qos
-from ffsr_nodes.conversions import to_seconds
+from ffsr_nodes.conversions import obstacle_array, reach_result_name, to_seconds
 from ffsr_nodes.processes import (join_domain, ProcessFailed, ProcessLauncher, reserve_domain_id,
                                   wait_until)
 from ffsr_nodes.tools import analyze_bag
 import rclpy
+from rclpy.action import ActionClient
 from rclpy.node import Node
 from rosbags.rosbag2 import Reader
 import yaml
 
-NODES = ('obstacle_input', 'map_server', 'planner', 'simulator')
+NODES = ('obstacle_input', 'map_server', 'planner', 'simulator', 'executive')
 RECORDER = 'bag_recorder'
 PARAMS_FILE = 'ffsr_params.yaml'   # installed in share/ffsr_nodes/config
 STARTUP_TIMEOUT = 60.0     # s for the nodes, the planning service and the recorder
@@ -79,6 +98,49 @@ ATTITUDE_RESTORING = 'attitude_restoring'
 # (planner, start branch, goal branch) of every call, in order.
 PLAN_CALLS = tuple((p, s, g) for p in PLANNERS if p != ATTITUDE_RESTORING
                    for s, g in BRANCH_PAIRINGS) + ((ATTITUDE_RESTORING, 1, 1),)
+
+
+DEFAULT_TIME_SCALE = 5.0
+DYNAMIC_SCENARIO = 'dynamic_crossing'
+
+
+@dataclass(frozen=True)
+class Crossing:
+    """
+    A scenario's ``crossing`` section (module doc): the dynamic run.
+
+    planner and branches (start, goal) of the goal; velocity_limit (rad/s) and time_scale of
+    the run; the obstacle (a validated Polygon where it ends) and its motion (keyframes, t: s
+    since the execution started); publish_period (s); scene: the scenario's own obstacles.
+    """
+
+    planner: str
+    branches: tuple
+    velocity_limit: float
+    time_scale: float
+    publish_period: float
+    obstacle: object
+    motion: ObstacleMotion
+    scene: tuple
+
+    @classmethod
+    def of(cls, name: str) -> 'Crossing':
+        """Return the crossing section of scenario ``name``; DemoError when it has none."""
+        try:
+            scenario = load_scenario(name)
+        except (ValueError, OSError) as err:
+            raise DemoError(f'cannot load the scenario {name}: {err}') from None
+        spec = scenario.extra.get('crossing')
+        if not isinstance(spec, dict):
+            raise DemoError(f'scenario {scenario.name} has no crossing section; --dynamic needs '
+                            f'one (see the scenario {DYNAMIC_SCENARIO})')
+        try:
+            return cls(str(spec['planner']), tuple(int(b) for b in spec['branches']),
+                       float(spec['velocity_limit']), float(spec['time_scale']),
+                       float(spec['publish_period']), validate_polygons([spec['obstacle']])[0],
+                       ObstacleMotion.from_yaml(spec, 'crossing'), tuple(scenario.obstacles))
+        except (KeyError, TypeError, ValueError) as err:
+            raise DemoError(f'scenario {scenario.name}: crossing: {err}') from None
 
 
 class DemoError(RuntimeError):
@@ -102,6 +164,8 @@ class DemoClient(Node):
         super().__init__('run_demo')
         self.progress = progress
         self.client = self.create_client(PlanPath, qos.PLAN_PATH)
+        self.obstacle_client = self.create_client(SetObstacles, qos.SET_OBSTACLES)
+        self.reach_client = ActionClient(self, ReachGoal, qos.REACH_GOAL)
         self.map_info = None
         self.finals: dict[str, BaseDisturbance] = {}
         self.create_subscription(MapInfo, qos.MAP_INFO, self._on_map_info, qos.LATCHED)
@@ -153,6 +217,9 @@ class Demo:
         self.failures: list[str] = []
         self.finals: dict[str, BaseDisturbance] = {}   # the client's, kept after it stops
         self.restoring = None   # the attitude_restoring call's PlanPath response, if answered
+        self.crossing = None    # the dynamic run's Crossing (run() loads it)
+        self.reached = None     # the dynamic run's ReachGoal result
+        self.analysis = None
 
     # ------------------------------------------------------------------ helpers
     def wait_until(self, predicate, timeout: float, what: str) -> None:
@@ -181,9 +248,12 @@ class Demo:
         Then this run's overrides (a node's section in a file beats ``-p``).
         """
         overrides = self.dir / 'run_params.yaml'
-        overrides.write_text(yaml.safe_dump({
-            '/**': {'ros__parameters': {'scenario': self.args.scenario}},
-            'simulator': {'ros__parameters': {'time_scale': self.args.time_scale}}}))
+        values = {'/**': {'ros__parameters': {'scenario': self.args.scenario}},
+                  'simulator': {'ros__parameters': {'time_scale': self.time_scale}}}
+        if self.crossing is not None:
+            values['planner'] = {'ros__parameters': {
+                'velocity_limit': self.crossing.velocity_limit}}
+        overrides.write_text(yaml.safe_dump(values))
         return [Path(get_package_share_directory('ffsr_nodes'), 'config', PARAMS_FILE),
                 overrides]
 
@@ -201,7 +271,7 @@ class Demo:
         self.node = DemoClient(self.progress)
         self.finals = self.node.finals
         self.wait_until(lambda: set(NODES) | {RECORDER} <= set(self.node.get_node_names()),
-                        STARTUP_TIMEOUT, 'the five nodes joining the ROS graph')
+                        STARTUP_TIMEOUT, f'the {len(NODES) + 1} nodes joining the ROS graph')
         self.wait_until(self.node.client.service_is_ready, STARTUP_TIMEOUT,
                         f'the planning service {qos.PLAN_PATH} appearing')
         self.wait_until(self.node.recording, STARTUP_TIMEOUT,
@@ -270,9 +340,68 @@ class Demo:
                           f'{duration:.1f} s')
             self.await_execution(response.plan_id, duration)
 
+    @property
+    def time_scale(self) -> float:
+        """Return the simulator's time scale: --time-scale, else the crossing's, else 5."""
+        if self.args.time_scale is not None:
+            return self.args.time_scale
+        return self.crossing.time_scale if self.crossing is not None else DEFAULT_TIME_SCALE
+
+    def reach_crossing(self) -> None:
+        """Run the dynamic scene (module doc): one goal via the executive, the obstacle moving."""
+        c, node = self.crossing, self.node
+        self.wait_until(node.reach_client.server_is_ready, STARTUP_TIMEOUT,
+                        f'the action {qos.REACH_GOAL} of the executive')
+        goal = ReachGoal.Goal(
+            start=PlanEndpoint(kind=PlanEndpoint.SCENARIO, branch=c.branches[0]),
+            goal=PlanEndpoint(kind=PlanEndpoint.SCENARIO, branch=c.branches[1]),
+            planner=c.planner)
+        latest = []
+        sent = node.reach_client.send_goal_async(
+            goal, feedback_callback=lambda msg: latest.append(msg.feedback))
+        self.wait_until(sent.done, STARTUP_TIMEOUT, 'the executive accepting the goal')
+        if not sent.result().accepted:
+            raise DemoError('the executive refused the goal')
+        result = sent.result().get_result_async()
+        label = f'{c.planner} {analyze_bag.branch_label(*c.branches)}'
+        self.progress(f'{label}: goal sent to {qos.REACH_GOAL}; {c.obstacle.id} will move '
+                      f'from {c.motion.times[0]:g} s to {c.motion.times[-1]:g} s of the execution')
+        started, sent_at, shown, stages = None, -math.inf, 0, set()
+        deadline = time.monotonic() + PLAN_TIMEOUT + EXECUTION_MARGIN * 3
+        while not result.done():
+            if time.monotonic() > deadline:
+                raise DemoError(f'{label}: the executive did not finish within '
+                                f'{PLAN_TIMEOUT + EXECUTION_MARGIN * 3:g} s')
+            rclpy.spin_once(node, timeout_sec=STEP)
+            for fb in latest[shown:]:
+                if fb.stage not in stages and not fb.stage.startswith('executing'):
+                    self.progress(f'{label}: {fb.stage}')
+                stages.add(fb.stage)
+            shown = len(latest)
+            if started is None and latest:
+                started = time.monotonic()
+            if started is None:
+                continue
+            t = (time.monotonic() - started) * self.time_scale
+            if t - sent_at >= c.publish_period and t <= c.motion.times[-1] + c.publish_period:
+                sent_at = t
+                moved = c.motion.apply(c.obstacle, min(t, c.motion.times[-1]))
+                node.obstacle_client.call_async(SetObstacles.Request(obstacles=obstacle_array(
+                    (*c.scene, moved), node.get_clock().now().to_msg())))
+        self.reached = result.result().result
+        r = self.reached
+        d = r.disturbance
+        self.progress(f'{label}: {reach_result_name(r.error_code)} after {r.replans} replans '
+                      f'({" -> ".join(p.plan_id for p in r.plans)}); end effector '
+                      f'{d.goal_error:.2e} m from B, attitude change peak '
+                      f'{d.peak_attitude_change:.4f} rad, final {d.final_attitude_change:+.4f} rad'
+                      + (f': {r.error_string}' if r.error_string else ''))
+        if r.error_code != ReachGoal.Result.SUCCESSFUL:
+            self.fail(f'{label}: {reach_result_name(r.error_code)}: {r.error_string}')
+
     def await_execution(self, plan_id: str, duration: float) -> None:
         """Wait for the simulator's final disturbance message of ``plan_id``."""
-        timeout = duration / self.args.time_scale + EXECUTION_MARGIN
+        timeout = duration / self.time_scale + EXECUTION_MARGIN
         try:
             self.wait_until(lambda: plan_id in self.node.finals, timeout,
                             f'the execution of {plan_id}')
@@ -313,6 +442,7 @@ class Demo:
             result = analyze_bag.analyze(self.bag, self.dir / 'analysis')
         except analyze_bag.ANALYSIS_ERRORS as err:
             raise DemoError(f'the analysis of {self.bag} failed: {err}') from None
+        self.analysis = result
         print()
         print(result.table)
         print()
@@ -324,10 +454,12 @@ class Demo:
 
     def checks(self) -> list[tuple[bool, str]]:
         """
-        Return (passed, what) of each check of step 4 (module doc).
+        Return (passed, what) of each check of step 4 (module doc), or of the dynamic run.
 
-        On the simulator's final disturbance messages.
+        On the simulator's final disturbance messages (and the bag's contact check).
         """
+        if self.crossing is not None:
+            return self.crossing_checks()
         executed = {plan_id: d for plan_id, d in self.finals.items() if plan_id}
         tolerance, mm = DEFAULT_GOAL_TOLERANCE, f'{1e3 * DEFAULT_GOAL_TOLERANCE:g} mm'
         missed = sorted((d.goal_error, plan_id) for plan_id, d in executed.items()
@@ -342,6 +474,23 @@ class Demo:
             goal = (True, f'all {len(executed)} executed plans ended within {mm} of B '
                     f'(largest miss: {error:.2e} m, {plan_id})')
         return [goal, self.restoring_check(executed)]
+
+    def crossing_checks(self) -> list[tuple[bool, str]]:
+        """Return the dynamic run's checks (module doc): at B, untouched, replanned."""
+        r = self.reached
+        if r is None or not r.plans:
+            return [(False, 'the executive reached nothing')]
+        d, mm = r.disturbance, f'{1e3 * DEFAULT_GOAL_TOLERANCE:g} mm'
+        row = next((m for m in (self.analysis.motions if self.analysis else [])
+                    if r.plans[0].plan_id in m['plans']), None)
+        bag = 'no row in the analysis' if row is None else row['bag_contact']
+        return [
+            (d.complete and d.goal_error <= DEFAULT_GOAL_TOLERANCE,
+             f'the end effector ended {d.goal_error:.2e} m from B (within {mm}: '
+             f'{"yes" if d.goal_error <= DEFAULT_GOAL_TOLERANCE else "no"})'),
+            (not d.collided and bag == 'none',
+             f'collided: {"yes" if d.collided else "no"} (simulator), contact in the bag: {bag}'),
+            (r.replans >= 1, f'{r.replans} replans while {self.crossing.obstacle.id} moved')]
 
     def restoring_check(self, executed: dict) -> tuple[bool, str]:
         """Whether the attitude_restoring plan ended at its start attitude, as measured."""
@@ -370,8 +519,13 @@ class Demo:
 
     def run(self) -> int:
         try:
+            if self.args.dynamic:
+                self.crossing = Crossing.of(self.args.scenario)
             self.launch()
-            self.plan_all()
+            if self.crossing is not None:
+                self.reach_crossing()
+            else:
+                self.plan_all()
         finally:
             self.stop()
         self.report()
@@ -406,16 +560,23 @@ def main(argv=None) -> int:
     parser.add_argument('--output', type=Path,
                         default=Path(os.environ.get('FFSR_OUTPUT_DIR', 'output')),
                         help='output root (default: $FFSR_OUTPUT_DIR or ./output)')
-    parser.add_argument('--scenario', default='default',
-                        help='scenario: shipped name or YAML path (default: %(default)s)')
+    parser.add_argument('--scenario', default=None,
+                        help='scenario: shipped name or YAML path (default: default, '
+                        f'{DYNAMIC_SCENARIO} with --dynamic)')
+    parser.add_argument('--dynamic', action='store_true',
+                        help="the dynamic scene: the scenario's crossing section through the "
+                        'executive (module doc)')
     # 5: the ten trajectories of the planners on both pairings (~55 s in all) take ~11 s
     # (plus attitude_restoring's), and each is sampled some 40 times; at 20 the
     # simulator's steps grow long and leave ~7 samples per trajectory.
-    parser.add_argument('--time-scale', type=float, default=5.0,
-                        help='simulator speed-up over real time (default: %(default)g)')
+    parser.add_argument('--time-scale', type=float, default=None,
+                        help='simulator speed-up over real time (default: '
+                        f"{DEFAULT_TIME_SCALE:g}; with --dynamic the crossing's)")
     parser.add_argument('--keep-going', action='store_true',
                         help='report a plan that times out and go on (exit code still 1)')
     args = parser.parse_args(argv)
+    if args.scenario is None:
+        args.scenario = DYNAMIC_SCENARIO if args.dynamic else 'default'
     signal.signal(signal.SIGTERM, _interrupt)
     demo = Demo(args)
     try:
