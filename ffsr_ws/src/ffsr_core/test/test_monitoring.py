@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The ffsr authors
 """
-Replanning mid-execution: the forecast of an execution's rest, plans from a reached state, hand-over.
+Replanning mid-execution: the forecast of what is left, plans from a reached state, hand-over.
 
 Checked against independent integrations of the whole motion and brute-force contact tests.
 """
