@@ -1,10 +1,17 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The ffsr authors
-"""Shared fixtures: the two shipped robot presets and a 3-joint robot with a payload."""
+"""
+Shared fixtures: the two shipped robot presets and a 3-joint robot with a payload.
+
+And random obstacle changes for the tests of map updates.
+"""
 
 import copy
 
+from ffsr_core.cspace.polygons import validate_polygons
+from ffsr_core.geometry import rotate, unit
 from ffsr_core.robot.loader import load_robot, robot_from_dict
+import numpy as np
 import pytest
 
 # Deliberately asymmetric so that sign and frame errors show: joint 1 mounted off both
@@ -47,3 +54,41 @@ def three_joint_config():
     a conftest too, in the same pytest session.
     """
     return copy.deepcopy(THREE_JOINT)
+
+
+def _changed_scene(rng, polygons, reach: float, kinds=('move', 'move', 'add', 'remove')) -> list:
+    """
+    Return ``polygons`` (validated) after one random change of ``kinds``.
+
+    A move translates (by 1 cm to 0.3 m) and turns one obstacle about its first vertex; an
+    addition is a random triangle 0.5 to 1.1 ``reach`` m from the origin, with an id or
+    without; a removal drops one (the last one is moved instead).
+    """
+    polygons = list(polygons)
+    kind = rng.choice(kinds) if polygons else 'add'
+    if kind == 'remove' and len(polygons) > 1:
+        del polygons[rng.integers(len(polygons))]
+    elif kind == 'add':
+        corner = rng.uniform(0.5, 1.1) * reach * unit(rng.uniform(0, 2 * np.pi))
+        angles = np.sort(rng.uniform(0, 2 * np.pi, 3))
+        vertices = corner + rng.uniform(0.1, 0.5) * unit(angles)
+        polygons.append({'id': f'added{rng.integers(1 << 30)}', 'polygon': vertices}
+                        if rng.random() < 0.5 else vertices)
+    else:
+        index = rng.integers(len(polygons))
+        old = polygons[index]
+        shift = rng.uniform(0.01, 0.3) * unit(rng.uniform(0, 2 * np.pi))
+        vertices = (rotate(rng.uniform(-0.2, 0.2), old.vertices - old.vertices[0])
+                    + old.vertices[0] + shift)
+        polygons[index] = {'id': old.id, 'polygon': vertices}
+    return list(validate_polygons(polygons))
+
+
+@pytest.fixture
+def changed_scene():
+    """
+    Return the function (rng, polygons, reach m[, kinds]) -> polygons after a random change.
+
+    A move, an addition or a removal of an obstacle (the update tests of the maps).
+    """
+    return _changed_scene

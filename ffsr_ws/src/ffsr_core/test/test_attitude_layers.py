@@ -6,14 +6,16 @@ Attitude layers built together equal the layers built one by one.
 cspace.obstruction_layers (the AttitudeStack's builder) against one conservative
 obstruction_map per layer, what the stack built before: the default scene on the paper
 grid, a scene of many small obstacles within reach, the fallback for decisions too close
-to call, and the stack's batch building.
+to call, and the stack's batch building. Updates after obstacle changes against fresh
+layers, and the stack of updated maps against a fresh stack.
 """
 
+from dataclasses import replace
 import sys
 
 from ffsr_core import build_maps, load_scenario, planning_problem
 from ffsr_core.cspace.obstruction_map import obstruction_layers, obstruction_map
-from ffsr_core.problem import attitude_stack
+from ffsr_core.problem import attitude_stack, PlanningProblem
 import numpy as np
 import pytest
 
@@ -128,3 +130,63 @@ def test_the_stack_builds_a_window_in_one_call_and_keeps_its_layers(monkeypatch)
     stack.free_layers(-4, 3)  # only the missing layer is built
     np.testing.assert_array_equal(stack.free(-4), ~one_by_one(problem, [stack.attitude(-4)])[0])
     assert calls == [7, 1]
+
+
+def test_layers_updated_after_obstacle_changes_equal_fresh_layers(changed_scene, monkeypatch):
+    """
+    Random moves, additions and removals: each update is the fresh stack, cell for cell.
+
+    Also with a tolerance of 5 mm, so that some layers go through obstruction_layer's
+    update (one layer updated by itself).
+    """
+    scenario = load_scenario('default').with_grid(resolution=0.02)
+    problem = planning_problem(scenario, build_maps(scenario))
+    attitudes = float(problem.base_pose[2]) + WIDTH * np.array([2, -9, 0, 9, -1, 1, -4, 4])
+    polygons, rng = problem.maps.polygons, np.random.default_rng(11)
+    args = (problem.model, problem.grid, problem.base_pose, problem.reference_q, 'rectangle')
+
+    def layers(obstacles, **kwargs):
+        return obstruction_layers(*args[:1], obstacles, *args[1:], attitudes,
+                                  attitude_halfwidth=0.5 * WIDTH, **kwargs)
+    before, differ = layers(polygons), 0
+    for step in range(8):
+        if step == 6:
+            monkeypatch.setattr(OBSTRUCTION, 'LAYER_TOLERANCE', 5e-3)
+        changed = changed_scene(rng, polygons, 3.0)
+        fresh = layers(changed)
+        np.testing.assert_array_equal(layers(changed, previous=(before, polygons)), fresh)
+        differ += not np.array_equal(fresh, before)
+        polygons, before = changed, fresh
+    assert differ >= 5
+
+
+def test_the_stack_of_updated_maps_updates_its_predecessors_layers(monkeypatch):
+    scenario = load_scenario('default').with_grid(resolution=0.02)
+    maps = build_maps(scenario)
+    attitude_stack(planning_problem(scenario, maps)).free_layers(-3, 3)
+    first, *rest = scenario.obstacles
+    moved = scenario.with_obstacles([{'id': first.id, 'polygon': first.vertices + [0.05, 0.0]},
+                                     *rest])
+    updated = build_maps(moved, previous=maps)
+    assert updated.predecessor is maps
+    calls = []
+
+    def spy(*args, **kwargs):
+        calls.append((len(args[6]), kwargs.get('previous') is not None))
+        return obstruction_layers(*args, **kwargs)
+    monkeypatch.setattr(sys.modules['ffsr_core.problem.attitude'], 'obstruction_layers', spy)
+    stack = attitude_stack(planning_problem(moved, updated))
+    first, layers = stack.free_layers(-4, 3)  # 7 layers the predecessor has, 1 it lacks
+    assert calls == [(7, True), (1, False)]
+    fresh = attitude_stack(planning_problem(moved, build_maps(moved)))
+    np.testing.assert_array_equal(layers, fresh.free_layers(-4, 3)[1])
+    assert not np.array_equal(layers, attitude_stack(planning_problem(
+        scenario, maps)).free_layers(-4, 3)[1])
+    # The next maps: updated from the stack just made, unless the problem's robot differs
+    # (a heavier payload moves the free-floating base otherwise).
+    heavier = replace(moved.robot, payload_mass=moved.robot.payload_mass + 50.0)
+    for model, updates in ((heavier, False), (moved.robot, True)):
+        calls.clear()
+        later = build_maps(scenario, previous=updated)
+        attitude_stack(PlanningProblem(model, later)).free_layers(0, 1)
+        assert calls == [(2, updates)]

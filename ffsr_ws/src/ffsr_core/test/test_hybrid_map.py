@@ -157,6 +157,32 @@ def test_build_maps_reuses_the_coupling_layer_only_when_its_inputs_are_equal():
         np.testing.assert_array_equal(again.coupling_raw, build_maps(other).coupling_raw)
 
 
+@pytest.mark.parametrize('samples, mode', [('conservative', 'free_floating'), (9, 'fixed')])
+def test_build_maps_updates_the_obstruction_after_obstacle_changes(changed_scene, samples, mode):
+    """
+    Each rebuild with previous maps equals a fresh build, every layer; it names them.
+
+    Only when what the obstruction depends on is equal (else: a fresh build, no predecessor).
+    """
+    scenario = small_scenario(samples_per_cell=samples).with_base(mode=mode)
+    maps, rng, differ = build_maps(scenario), np.random.default_rng(3), 0
+    for _ in range(8):
+        changed = scenario.with_obstacles(changed_scene(rng, maps.polygons, 1.0))
+        updated, fresh = build_maps(changed, previous=maps), build_maps(changed)
+        assert updated.predecessor is maps and fresh.predecessor is None
+        for name in ('obstructed', 'clearance', 'hybrid', 'coupling'):
+            np.testing.assert_array_equal(getattr(updated, name), getattr(fresh, name))
+        differ += not np.array_equal(fresh.obstructed, maps.obstructed)
+        maps = updated
+    assert differ >= 4
+    for other in (changed.with_base((0.1, 0.0, 0.0)), changed.with_maps(samples_per_cell=1),
+                  changed.with_maps(link_geometry='segment'),
+                  replace(changed, robot=replace(changed.robot, payload_mass=2.0))):
+        again = build_maps(other, previous=maps)
+        assert again.predecessor is None
+        np.testing.assert_array_equal(again.obstructed, build_maps(other).obstructed)
+
+
 def test_build_maps_from_a_model(robot_presets):
     model = robot_presets['spart_2dof']
     grid = JointGrid.for_robot(model, 0.1)

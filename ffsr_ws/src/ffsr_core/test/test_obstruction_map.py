@@ -7,13 +7,19 @@ contact at the limit, periodic seam, equality with the per-sample brute force
 (collision.robot_collides), and the conservative policy's guarantee.
 """
 
+import sys
+
 from ffsr_core.cspace.collision import base_poses, robot_boxes, robot_collides
 from ffsr_core.cspace.grid import JointGrid
 from ffsr_core.cspace.obstruction_map import displacement_bounds, obstruction_map, sample_offsets
+from ffsr_core.cspace.polygons import validate_polygons
 from ffsr_core.geometry import perp, unit
 from ffsr_core.scenario import load_scenario
 import numpy as np
 import pytest
+
+# The module, not the function of the same name that ffsr_core.cspace exports.
+OBSTRUCTION = sys.modules['ffsr_core.cspace.obstruction_map']
 
 MODES = ('fixed', 'free_floating')
 POSE = (0.1, -0.2, 0.3)      # base pose at the reference configuration
@@ -258,3 +264,57 @@ def test_obstacles_out_of_reach_change_no_cell(samples, mode):
     np.testing.assert_array_equal(plain, crowded)
     near = [[-2.6, 1.0], [-2.5, 1.0], [-2.6, 1.1]]   # within the stretched arm's reach
     assert obstruction_map(model, list(scenario.obstacles) + [near], *args).sum() > plain.sum()
+
+
+@pytest.mark.parametrize('name, mode, samples, seed', [
+    ('spart_2dof', 'free_floating', 'conservative', 0), ('spart_2dof', 'fixed', 9, 1),
+    ('ffsr_default', 'free_floating', 9, 2), ('ffsr_default', 'fixed', 'conservative', 3),
+    ('ffsr_default', 'free_floating', 1, 4),
+    ('three_joint_payload', 'free_floating', 'conservative', 5)])
+def test_an_update_after_obstacle_changes_equals_a_fresh_map(
+        robot_presets, changed_scene, monkeypatch, name, mode, samples, seed):
+    """
+    Random moves, additions and removals: each update is the fresh map, cell for cell.
+
+    Both periodic and bounded joints (spart_2dof: both periodic, ffsr_default: joint 2, the
+    3-joint robot: all), both base modes and both policies; and each update decides only
+    a part of the grid (the cells the changed obstacles can reach).
+    """
+    model = robot_presets[name]
+    grid = JointGrid.for_robot(model, 0.04 if model.n_joints == 2 else 0.15)
+    rng = np.random.default_rng(seed)
+    polygons = []
+    for _ in range(4):
+        polygons = changed_scene(rng, polygons, model.reach, ['add'])
+    args = (grid, samples, mode, POSE, (*REFERENCE, 0.5)[:model.n_joints])
+    decided = []
+
+    def spy(*args, **kwargs):
+        within = args[5] if len(args) > 5 else kwargs.get('within')
+        if within is not None:
+            decided.append(within.mean())
+        return contacts(*args, **kwargs)
+    contacts = OBSTRUCTION._grown_contacts
+    monkeypatch.setattr(OBSTRUCTION, '_grown_contacts', spy)
+    before, differ = obstruction_map(model, polygons, *args), 0
+    for _ in range(10):
+        changed = changed_scene(rng, polygons, model.reach)
+        fresh = obstruction_map(model, changed, *args)
+        updated = obstruction_map(model, changed, *args, previous=(before, polygons))
+        np.testing.assert_array_equal(updated, fresh)
+        differ += not np.array_equal(fresh, before)
+        polygons, before = changed, updated
+    assert differ >= 5  # most changes change cells: the comparison can fail
+    assert decided and min(decided) < 0.75  # an update decides a part of the grid
+
+
+def test_an_update_without_changes_copies_and_checks_its_shape(robot_presets):
+    model = robot_presets['spart_2dof']
+    grid = JointGrid.for_robot(model, 0.1)
+    polygons = validate_polygons(random_scene(np.random.default_rng(7), model.reach))
+    before = obstruction_map(model, polygons, grid)
+    again = obstruction_map(model, list(polygons), grid, previous=(before, polygons))
+    assert again is not before
+    np.testing.assert_array_equal(again, before)
+    with pytest.raises(ValueError, match='previous cells of shape'):
+        obstruction_map(model, polygons, grid, previous=(before[1:], polygons))

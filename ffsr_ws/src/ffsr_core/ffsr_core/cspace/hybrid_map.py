@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
 import time
+import weakref
 
 from ffsr_core.coupling import (coupling_map, DEFAULT_CLIP, DEFAULT_FACTOR, DEFAULT_SCALAR,
                                 FACTORS, SCALARS)
@@ -304,7 +305,10 @@ class CSpaceMaps:
     'total'; 'coupling' is only the comparison when the layer was reused);
     coupling_inputs: what the coupling layers depend on (coupling_inputs(); build_maps
     reuses them when a new build's are equal), () when not known (maps decoded from
-    messages: never reused).
+    messages: never reused); obstruction_inputs: the same for the obstruction
+    (obstruction_inputs()); predecessor_ref: a weak reference to the maps these were
+    updated from (build_maps' ``previous`` with equal obstruction_inputs: only the
+    obstacles differ), None when built afresh (read it as ``predecessor``).
     """
 
     grid: JointGrid
@@ -318,11 +322,18 @@ class CSpaceMaps:
     polygons: tuple[Polygon, ...] = ()
     timings: dict[str, float] = field(default_factory=dict)
     coupling_inputs: tuple = ()
+    obstruction_inputs: tuple = ()
+    predecessor_ref: weakref.ref | None = None
 
     @property
     def free(self) -> np.ndarray:
         """~obstructed."""
         return ~self.obstructed
+
+    @property
+    def predecessor(self) -> 'CSpaceMaps | None':
+        """Return the maps these were updated from while they live (else None)."""
+        return None if self.predecessor_ref is None else self.predecessor_ref()
 
 
 def coupling_inputs(model: RobotModel, grid: JointGrid, options: MapOptions) -> tuple:
@@ -342,6 +353,19 @@ def coupling_inputs(model: RobotModel, grid: JointGrid, options: MapOptions) -> 
             options.base_pose[2])
 
 
+def obstruction_inputs(model: RobotModel, grid: JointGrid, options: MapOptions) -> tuple:
+    """
+    Return everything the obstruction layer of maps built with these depends on, for ==.
+
+    The robot's bodies and masses (its Base and Links, the payload), the grid's cell
+    centres, the samples, the link geometry, the base mode and pose and the reference
+    configuration; not the obstacles, the coupling options or the weights.
+    """
+    return (model.base, model.links, model.payload_mass,
+            tuple(axis.tobytes() for axis in grid.axes), options.samples_per_cell,
+            options.link_geometry, options.base_mode, options.base_pose, options.reference_q)
+
+
 def build_maps(source, polygons=None, grid: JointGrid | None = None,
                options: MapOptions | None = None, *, reference_q=None,
                previous: CSpaceMaps | None = None) -> CSpaceMaps:
@@ -355,7 +379,11 @@ def build_maps(source, polygons=None, grid: JointGrid | None = None,
     MapOptions(); reference_q, else options.reference_q (else the zero configuration).
     previous: maps built before (e.g. the scene's before its obstacles changed): their
     coupling layers (raw, normalised, normalisation: the same arrays) are reused when
-    their coupling_inputs equal this build's, else computed anew.
+    their coupling_inputs equal this build's, else computed anew; when their
+    obstruction_inputs are equal too, the obstruction layer is updated from theirs
+    (obstruction_map's ``previous``: only the cells the changed obstacles can reach are
+    computed) and the new maps name them as their predecessor. Clearance and hybrid
+    layers are computed whole. Every layer equals a build without ``previous``.
     """
     start = time.perf_counter()
     if isinstance(source, RobotModel):
@@ -393,9 +421,12 @@ def build_maps(source, polygons=None, grid: JointGrid | None = None,
     timings['coupling'] = time.perf_counter() - tic
 
     tic = time.perf_counter()
+    obstruction_key = obstruction_inputs(model, grid, options)
+    update = previous is not None and previous.obstruction_inputs == obstruction_key
     obstructed = obstruction_map(model, polygons, grid, options.samples_per_cell,
                                  options.base_mode, options.base_pose, options.reference_q,
-                                 options.link_geometry)
+                                 options.link_geometry, previous=(
+                                     previous.obstructed, previous.polygons) if update else None)
     timings['obstruction'] = time.perf_counter() - tic
 
     tic = time.perf_counter()
@@ -407,4 +438,5 @@ def build_maps(source, polygons=None, grid: JointGrid | None = None,
     timings['hybrid'] = time.perf_counter() - tic
     timings['total'] = time.perf_counter() - start
     return CSpaceMaps(grid, coupling, coupling_raw, norm, obstructed, clearance, hybrid, options,
-                      polygons, timings, inputs)
+                      polygons, timings, inputs, obstruction_key,
+                      weakref.ref(previous) if update else None)

@@ -64,13 +64,18 @@ from dataclasses import dataclass, fields
 from functools import lru_cache
 
 from ffsr_core.cspace.collision import base_poses, body_half_extents, check_base_mode, robot_boxes
-from ffsr_core.cspace.polygons import validate_polygons
+from ffsr_core.cspace.polygons import changed_polygons, validate_polygons
 from numba import njit
 import numpy as np
 
 # Cells per axis of the coarse-to-fine blocks of the conservative pass; each size
 # divides the one before and the last is 1 (single cells).
 BLOCK_SIZES = (32, 8, 2, 1)
+# An update (``previous``) recomputes the cells of the blocks of this size (one of
+# BLOCK_SIZES) that a changed obstacle can touch, grown by REACH_MARGIN m more than a
+# build's bound so that rounding (~1e-15 m) cannot leave out a cell a build obstructs.
+REACH_BLOCK = 8
+REACH_MARGIN = 1e-9
 
 
 # samples_per_cell meaning DEFAULT_SAMPLES_PER_AXIS samples per axis, s^n for n joints
@@ -571,7 +576,30 @@ def _children(coords: np.ndarray, parents: np.ndarray, level: int, shape: np.nda
     return kids, np.all(kids * size < shape, axis=1)
 
 
-def _grown_contacts(boxes_at, grid, bounds: np.ndarray, pieces: _Pieces, extra: np.ndarray):
+def _block_any(mask: np.ndarray, n: int, size: int) -> np.ndarray:
+    """
+    Return a cell mask (..., *shape) (n trailing axes) per block of size^n cells.
+
+    (..., *blocks) bool, True where the block holds a True cell; blocks from cell 0 on
+    each axis, the last ones overhanging the grid (as _children's and _top_blocks').
+    """
+    lead, shape = mask.shape[:-n], np.array(mask.shape[-n:])
+    blocks = -(-shape // size)
+    padded = np.zeros(lead + tuple(blocks * size), dtype=bool)
+    padded[(Ellipsis, *(slice(0, c) for c in shape))] = mask
+    split = padded.reshape(lead + tuple(x for b in blocks for x in (b, size)))
+    return split.any(axis=tuple(len(lead) + 2 * k + 1 for k in range(n)))
+
+
+def _cells_of(blocks: np.ndarray, n: int, size: int, shape) -> np.ndarray:
+    """Return a block mask (..., *blocks) of size^n cells as a cell mask (..., *shape)."""
+    for k in range(n):
+        blocks = np.repeat(blocks, size, axis=blocks.ndim - n + k)
+    return blocks[(Ellipsis, *(slice(0, c) for c in shape))]
+
+
+def _grown_contacts(boxes_at, grid, bounds: np.ndarray, pieces: _Pieces, extra: np.ndarray,
+                    within: np.ndarray | None = None, finest: int = len(BLOCK_SIZES) - 1):
     """
     Find the cells whose body b, grown by the cell's displacement bound, meets a piece.
 
@@ -583,16 +611,24 @@ def _grown_contacts(boxes_at, grid, bounds: np.ndarray, pieces: _Pieces, extra: 
     only against the pieces they failed on. Returns (coords (c, n) cell indices, the
     boxes at their centres, per body b a pair (positions into coords, piece indices) of
     the cells and pieces that fail together, each cell's pieces in ascending order).
+    within: a cell mask (grid.shape bool): blocks without a True cell are not tested.
+    finest: stop at that level of BLOCK_SIZES (coords are then its blocks' indices).
     """
     shape = np.asarray(grid.shape)
+    allowed = None if within is None else [_block_any(within, len(shape), size)
+                                           for size in BLOCK_SIZES]
     coords = _top_blocks(shape)
+    if allowed is not None:
+        coords = coords[allowed[0][tuple(coords.T)]]
     cells, which = (a.ravel() for a in np.meshgrid(np.arange(len(coords)),
                                                    np.arange(len(pieces)), indexing='ij'))
     pairs = [(cells, which)] * len(bounds)
-    for level, size in enumerate(BLOCK_SIZES):
+    for level, size in enumerate(BLOCK_SIZES[:finest + 1]):
         if level:  # split the blocks some pair failed on into their children
             parents = np.unique(np.concatenate([pos for pos, _ in pairs]))
             kids, inside = _children(coords, parents, level, shape)
+            if allowed is not None:
+                inside[inside] = allowed[level][tuple(kids[inside].T)]
             per = len(kids) // len(parents)
             renumber = np.cumsum(inside) - 1
             split = []
@@ -615,7 +651,7 @@ def _grown_contacts(boxes_at, grid, bounds: np.ndarray, pieces: _Pieces, extra: 
 def obstruction_map(model, polygons, grid, samples_per_cell=None, base_mode: str = 'free_floating',
                     base_pose=(0.0, 0.0, 0.0), reference_q=None,
                     link_geometry: str = 'rectangle',
-                    attitude_halfwidth: float = 0.0) -> np.ndarray:
+                    attitude_halfwidth: float = 0.0, previous=None) -> np.ndarray:
     """
     Boolean map of grid.shape (joint 1 first axis), True where obstructed.
 
@@ -630,6 +666,10 @@ def obstruction_map(model, polygons, grid, samples_per_cell=None, base_mode: str
     link_geometry: 'rectangle' (links of their width) or 'segment'.
     attitude_halfwidth: rad; > 0 also covers every attitude within it of theta0 (module
     doc; free floating and 'conservative' only).
+    previous: (obstructed, polygons) of a map of other polygons with every other argument
+    equal (an update after obstacles changed): only the cells that the changed polygons
+    (polygons.changed_polygons: old and new places) can reach are computed, by every
+    obstacle; the others are copied. The same cells as a build without it.
     """
     if grid.n_joints != model.n_joints:
         raise ValueError(f'grid has {grid.n_joints} joints, the robot {model.n_joints}')
@@ -638,10 +678,7 @@ def obstruction_map(model, polygons, grid, samples_per_cell=None, base_mode: str
             s != 0 or base_mode != 'free_floating')):
         raise ValueError("attitude_halfwidth needs samples_per_cell='conservative' and a "
                          f'free-floating base, and must be >= 0, got {attitude_halfwidth!r}')
-    pieces = _Pieces.of_polygons(validate_polygons(polygons))
-    obstructed = np.zeros(grid.shape, dtype=bool)
-    if pieces is None:
-        return obstructed
+    polygons = validate_polygons(polygons)
 
     def boxes_at(q):
         return robot_boxes(model, q, base_poses(model, q, base_mode, base_pose, reference_q),
@@ -650,13 +687,30 @@ def obstruction_map(model, polygons, grid, samples_per_cell=None, base_mode: str
     bounds = displacement_bounds(model, base_mode, link_geometry)
     extra = (attitude_displacement_bounds(model, link_geometry) * attitude_halfwidth
              if attitude_halfwidth > 0 else np.zeros(len(bounds)))
-    near = _within_reach(model, pieces, base_mode, base_pose, reference_q, link_geometry,
-                         float(np.max(bounds @ (0.5 * BLOCK_SIZES[0] * grid.resolution)
-                                      + extra)))
-    if not len(near):
+    growth = float(np.max(bounds @ (0.5 * BLOCK_SIZES[0] * grid.resolution) + extra))
+
+    def near(some, margin=0.0):  # the pieces of some polygons that a body can reach
+        pieces = _Pieces.of_polygons(some)
+        return None if pieces is None else pieces.take(_within_reach(
+            model, pieces, base_mode, base_pose, reference_q, link_geometry, growth + margin))
+
+    within, obstructed = None, _start_cells(previous, grid.shape).copy()
+    if previous is not None:
+        changed = near(changed_polygons(previous[1], polygons), REACH_MARGIN)
+        if changed is None or not len(changed):
+            return obstructed
+        level = BLOCK_SIZES.index(REACH_BLOCK)
+        coords, _, pairs = _grown_contacts(boxes_at, grid, bounds, changed, extra + REACH_MARGIN,
+                                           finest=level)
+        reach = np.zeros(tuple(-(-np.asarray(grid.shape) // REACH_BLOCK)), dtype=bool)
+        if any(len(pos) for pos, _ in pairs):  # (else the pass stopped above that level)
+            reach[tuple(coords[np.concatenate([pos for pos, _ in pairs])].T)] = True
+        within = _cells_of(reach, grid.n_joints, REACH_BLOCK, grid.shape)
+        obstructed[within] = False
+    pieces = near(polygons)
+    if pieces is None or not len(pieces) or (within is not None and not within.any()):
         return obstructed
-    pieces = pieces.take(near)
-    coords, centre_boxes, pairs = _grown_contacts(boxes_at, grid, bounds, pieces, extra)
+    coords, centre_boxes, pairs = _grown_contacts(boxes_at, grid, bounds, pieces, extra, within)
     cell_hit = np.zeros(len(coords), dtype=bool)
     if s == 0:
         for pos, _ in pairs:
@@ -683,35 +737,52 @@ def obstruction_map(model, polygons, grid, samples_per_cell=None, base_mode: str
     return obstructed
 
 
+def _start_cells(previous, shape: tuple) -> np.ndarray:
+    """
+    Return the cells (bool, ``shape``) an update starts from: previous[0] (not copied).
+
+    ``previous``: (obstructed, polygons) or None (zeros). ValueError for another shape.
+    """
+    if previous is None:
+        return np.zeros(shape, dtype=bool)
+    cells = np.asarray(previous[0], dtype=bool)
+    if cells.shape != shape:
+        raise ValueError(f'previous cells of shape {cells.shape}, not {shape}')
+    return cells
+
+
 def obstruction_layer(model, polygons, grid, base_pose=(0.0, 0.0, 0.0), reference_q=None,
                       link_geometry: str = 'rectangle', attitude: float = 0.0,
-                      attitude_halfwidth: float = 0.0) -> np.ndarray:
+                      attitude_halfwidth: float = 0.0, previous=None) -> np.ndarray:
     """
     Conservative obstruction map (grid.shape) of a free-floating base turned to ``attitude``.
 
     True where obstructed. The system CoM is that of base_pose (x0, y0, theta0) at
     reference_q (as in obstruction_map), the base at ``attitude`` (rad) with the joints'
-    base position there (model.base_position_for_com); attitude_halfwidth (rad) as in
-    obstruction_map. One layer of an attitude stack by itself: obstruction_layers' yardstick
-    and its way for a layer it cannot decide.
+    base position there (model.base_position_for_com); attitude_halfwidth (rad) and
+    previous (an update) as in obstruction_map. One layer of an attitude stack by itself:
+    obstruction_layers' yardstick and its way for a layer it cannot decide.
     """
     reference = (np.zeros(model.n_joints) if reference_q is None
                  else np.asarray(reference_q, dtype=float))
     com = model.system_com(reference, np.asarray(base_pose, dtype=float))
     return obstruction_map(model, polygons, grid, 'conservative', 'free_floating',
                            (*model.base_position_for_com(reference, attitude, com), attitude),
-                           reference_q, link_geometry, attitude_halfwidth)
+                           reference_q, link_geometry, attitude_halfwidth, previous)
 
 
 def obstruction_layers(model, polygons, grid, base_pose=(0.0, 0.0, 0.0), reference_q=None,
                        link_geometry: str = 'rectangle', attitudes=(),
-                       attitude_halfwidth: float = 0.0) -> np.ndarray:
+                       attitude_halfwidth: float = 0.0, previous=None) -> np.ndarray:
     """
     Conservative obstruction maps (L, *grid.shape) of a free-floating base at many attitudes.
 
     True where obstructed. Layer l equals, cell for cell, ``obstruction_layer(model,
     polygons, grid, base_pose, reference_q, link_geometry, attitudes[l],
     attitude_halfwidth)``: attitudes (L,) rad, the other arguments as there.
+    previous: (layers (L, *grid.shape), polygons) of the same call with other polygons (an
+    update): in each layer only the cells that the changed polygons (old and new places)
+    can reach at its attitudes are computed, the others are copied; the same cells.
 
     Built together (module doc, attitude stacks): turning the base with the joints held
     turns the robot rigidly about the system CoM, so the boxes at the blocks' centres are
@@ -721,87 +792,242 @@ def obstruction_layers(model, polygons, grid, base_pose=(0.0, 0.0, 0.0), referen
     dropped) and shrunk by as much (all touch: kept whole), else halved, down to single
     layers. Decisions within LAYER_TOLERANCE of contact are not trusted to the turned
     boxes: a layer with such a cell is built by obstruction_layer instead, and so is a
-    single layer (faster alone).
+    single layer (faster alone). An update's reach is the same pass over the changed
+    polygons alone, stopped at blocks of REACH_BLOCK cells.
     """
     if attitude_halfwidth < 0:
         raise ValueError(f'attitude_halfwidth must be >= 0, got {attitude_halfwidth!r}')
     attitudes = np.asarray(attitudes, dtype=float).reshape(-1)
     pose = np.asarray(base_pose, dtype=float).reshape(3)
-    if len(attitudes) == 1:  # alone, the per-layer map is the faster (no turns to share)
+    obstructed = _start_cells(previous, (len(attitudes), *grid.shape))
+    polygons = validate_polygons(polygons)
+
+    def layer(index):  # one layer by itself (updated from previous's if given)
         return obstruction_layer(model, polygons, grid, pose, reference_q, link_geometry,
-                                 attitudes[0], attitude_halfwidth)[None]
-    reference = (np.zeros(model.n_joints) if reference_q is None
-                 else np.asarray(reference_q, dtype=float))
-    com = model.system_com(reference, pose)
-    pieces = _Pieces.of_polygons(validate_polygons(polygons))
-    obstructed = np.zeros((len(attitudes), grid.size), dtype=bool)
-    bounds = displacement_bounds(model, 'free_floating', link_geometry)
-    extra = attitude_displacement_bounds(model, link_geometry) * attitude_halfwidth
-    growth = float(np.max(bounds @ (0.5 * BLOCK_SIZES[0] * grid.resolution) + extra))
-    near = (np.zeros(0, dtype=np.int64) if pieces is None or not len(attitudes) else
-            _within_reach(model, pieces, 'free_floating', pose, reference, link_geometry,
-                          growth + LAYER_TOLERANCE))
-    if not len(near):
-        return obstructed.reshape(-1, *grid.shape)
-    pieces = pieces.take(near)
-    # Bearings (P, 3) of the pieces from the CoM, nan for one that may hold it.
-    bearings = np.array([_bearings(v, com) for v in pieces.vertices])
-    bearings[np.linalg.norm(pieces.middle - com, axis=1) <= pieces.spread + LAYER_TOLERANCE] = \
-        np.nan
-    reference_pose = (*model.base_position_for_com(reference, pose[2], com), pose[2])
-    order = np.argsort(attitudes, kind='stable')  # the layer intervals need them in order
-    turns = attitudes[order] - pose[2]
-    shape = np.asarray(grid.shape)
-    coords = _top_blocks(shape)
-    # Per body: (block of each state, (piece, first layer, last layer, certain)).
-    states = [(np.repeat(np.arange(len(coords)), len(pieces)),
-               (np.tile(np.arange(len(pieces)), len(coords)),
-                np.zeros(len(coords) * len(pieces), dtype=np.int64),
-                np.full(len(coords) * len(pieces), len(attitudes) - 1, dtype=np.int64),
-                np.ones(len(coords) * len(pieces), dtype=bool)))] * len(bounds)
-    parents, kid_ptr = np.arange(len(coords)), np.arange(len(coords) + 1)
+                                 attitudes[index], attitude_halfwidth,
+                                 None if previous is None else (previous[0][index], previous[1]))
 
-    def boxes_at(blocks, size):
-        q = grid.lower + (blocks + 0.5) * size * grid.resolution
-        poses = base_poses(model, q, 'free_floating', reference_pose, reference)
-        return robot_boxes(model, q, poses, link_geometry)
+    if len(attitudes) == 1:  # alone, the per-layer map is the faster (no turns to share)
+        return layer(0)[None]
+    turned = _TurnedLayers(model, grid, pose, reference_q, link_geometry, attitudes,
+                           attitude_halfwidth)
+    marked = None
+    if previous is not None:
+        marked = turned.reach(changed_polygons(previous[1], polygons))
+        if not marked.any():
+            return obstructed.copy()
+        obstructed = _cleared(obstructed, marked[np.argsort(turned.order)], grid.n_joints)
+    result = turned.contacts(polygons, marked)
+    if result is not None:
+        coords, hit, unsure = result
+        layers, rows = np.nonzero(hit)
+        obstructed[(turned.order[layers], *coords[rows].T)] = True
+        for index in turned.order[np.any(unsure & ~hit, axis=1)]:
+            obstructed[index] = layer(index)
+    return np.ascontiguousarray(obstructed)
 
-    def grown(size):
-        return bounds @ (0.5 * size * grid.resolution) + extra
 
-    # The last two levels run together: a block's cells are tested as soon as it touches,
-    # so that the pieces after the one that obstructs a cell in a layer skip it.
-    for level, size in enumerate(BLOCK_SIZES[:-1]):
-        if level:  # the children of the blocks some state still touches
-            parents = np.unique(np.concatenate([block for block, _ in states]))
-            kids, inside = _children(coords, parents, level, shape)
-            kid_ptr = np.concatenate(([0], np.cumsum(inside.reshape(len(parents), -1).sum(1))))
-            coords = kids[inside]
-        rank = np.zeros(int(parents.max()) + 1, dtype=np.int64)
-        rank[parents] = np.arange(len(parents))
-        boxes, grow = boxes_at(coords, size), grown(size)
-        final = level == len(BLOCK_SIZES) - 2
-        if final:  # the cells of these blocks, tested with them
-            kids, inside = _children(coords, np.arange(len(coords)), level + 1, shape)
-            cell_ptr = np.concatenate(([0], np.cumsum(inside.reshape(len(coords), -1).sum(1))))
-            coords = kids[inside]
-            cell_boxes, cell_grow = boxes_at(coords, 1), grown(1)
-            hit, unsure = (np.zeros((len(attitudes), len(coords)), dtype=bool) for _ in 'hu')
-            states = [_spread_out(*state) for state in states]
-        states = [
-            _layer_states(boxes, b, boxes.half[b] + grow[b], pieces, com, turns, bearings,
-                          body_states, np.concatenate(([0], np.cumsum(np.bincount(
-                              rank[block], minlength=len(parents))))), kid_ptr,
-                          *(((cell_boxes, cell_boxes.half[b] + cell_grow[b], cell_ptr), hit,
-                             unsure) if final else ()))
-            for b, (block, body_states) in enumerate(states)]
-        if not final and not any(len(block) for block, _ in states):
-            break
-    else:
-        cells = np.ravel_multi_index(tuple(coords.T), grid.shape)
-        obstructed[order[:, None], cells] = hit
-        for layer in order[np.any(unsure & ~hit, axis=1)]:
-            obstructed[layer] = obstruction_layer(
-                model, polygons, grid, pose, reference_q, link_geometry, attitudes[layer],
-                attitude_halfwidth).reshape(-1)
-    return obstructed.reshape(-1, *grid.shape)
+def _cleared(cells: np.ndarray, marked: np.ndarray, n: int) -> np.ndarray:
+    """
+    Return a copy of cells (..., *shape) with the cells of the True blocks of marked False.
+
+    marked (..., *blocks): blocks of REACH_BLOCK cells per axis. The copy may be a view of
+    a larger (padded) array.
+    """
+    lead, shape = cells.shape[:-n], cells.shape[-n:]
+    blocks = marked.shape[-n:]
+    padded = np.zeros(lead + tuple(b * REACH_BLOCK for b in blocks), dtype=bool)
+    crop = (Ellipsis, *(slice(0, c) for c in shape))
+    padded[crop] = cells
+    split = lead + tuple(x for b in blocks for x in (b, REACH_BLOCK))
+    spread = lead + tuple(x for b in blocks for x in (b, 1))
+    padded.reshape(split)[...] &= ~marked.reshape(spread)
+    return padded[crop]
+
+
+class _TurnedLayers:
+    """
+    The coarse-to-fine pass of obstruction_layers (its doc) for one robot, grid and attitudes.
+
+    attitudes (L,) rad, taken in ascending order (``order`` (L,): their indices; ``turns``
+    (L,): the sorted attitudes minus base_pose's, rad).
+    """
+
+    def __init__(self, model, grid, pose, reference_q, link_geometry, attitudes,
+                 attitude_halfwidth):
+        self.model, self.grid, self.link_geometry = model, grid, link_geometry
+        self.reference = (np.zeros(model.n_joints) if reference_q is None
+                          else np.asarray(reference_q, dtype=float))
+        self.pose = pose
+        self.com = model.system_com(self.reference, pose)
+        self.reference_pose = (*model.base_position_for_com(self.reference, pose[2], self.com),
+                               pose[2])
+        self.bounds = displacement_bounds(model, 'free_floating', link_geometry)
+        self.extra = attitude_displacement_bounds(model, link_geometry) * attitude_halfwidth
+        self.order = np.argsort(attitudes, kind='stable')  # the intervals need them in order
+        self.turns = attitudes[self.order] - pose[2]
+        self.shape = np.asarray(grid.shape)
+
+    def _near(self, polygons, margin: float = 0.0):
+        """
+        Return (pieces, bearings (P, 3)) of the polygons' pieces a body can reach, or None.
+
+        Bearings from the CoM (_bearings), nan rows for a piece that may hold it.
+        """
+        pieces = _Pieces.of_polygons(polygons)
+        growth = float(np.max(self.bounds @ (0.5 * BLOCK_SIZES[0] * self.grid.resolution)
+                              + self.extra))
+        near = (np.zeros(0, dtype=np.int64) if pieces is None or not len(self.turns) else
+                _within_reach(self.model, pieces, 'free_floating', self.pose, self.reference,
+                              self.link_geometry, growth + LAYER_TOLERANCE + margin))
+        if not len(near):
+            return None
+        pieces = pieces.take(near)
+        bearings = np.array([_bearings(v, self.com) for v in pieces.vertices])
+        bearings[np.linalg.norm(pieces.middle - self.com, axis=1)
+                 <= pieces.spread + LAYER_TOLERANCE] = np.nan
+        return pieces, bearings
+
+    def _boxes(self, blocks, size):
+        """Return the robot boxes at the centres of blocks (c, n) of size^n cells."""
+        q = self.grid.lower + (blocks + 0.5) * size * self.grid.resolution
+        poses = base_poses(self.model, q, 'free_floating', self.reference_pose, self.reference)
+        return robot_boxes(self.model, q, poses, self.link_geometry)
+
+    def _grown(self, size):
+        return self.bounds @ (0.5 * size * self.grid.resolution) + self.extra
+
+    def reach(self, polygons) -> np.ndarray:
+        """
+        Return (L, *blocks) bool, ascending attitudes: where the polygons may obstruct.
+
+        blocks: the grid in blocks of REACH_BLOCK cells per axis. The pass over the polygons
+        alone down to those blocks: True in each layer of the intervals where a block's
+        grown bodies may touch them (a superset of the cells they obstruct).
+        """
+        count = len(self.turns)
+        blocks = tuple(-(-self.shape // REACH_BLOCK))
+        near = self._near(polygons, REACH_MARGIN)
+        result = None if near is None else self._run(*near,
+                                                     finest=BLOCK_SIZES.index(REACH_BLOCK))
+        if result is None:
+            return np.zeros((count, *blocks), dtype=bool)
+        coords, states = result
+        size = int(np.prod(blocks))
+        block = np.concatenate([block for block, _ in states])
+        flat = np.ravel_multi_index(tuple(coords[block].T), blocks)
+        first, last = (np.concatenate([body[1][k] for body in states]) for k in (1, 2))
+        # Each state's interval of layers as +1 at its first and -1 after its last.
+        runs = np.bincount(first * size + flat, minlength=(count + 1) * size) - np.bincount(
+            (last + 1) * size + flat, minlength=(count + 1) * size)
+        return (np.cumsum(runs.reshape(count + 1, size)[:-1], axis=0) > 0).reshape(count, *blocks)
+
+    def contacts(self, polygons, marked=None):
+        """
+        Return (cells (d, n) indices, hit (L, d), unsure (L, d)), ascending attitudes.
+
+        hit: certainly obstructed; unsure: a decision within LAYER_TOLERANCE (the layer is for
+        obstruction_layer). None when no cell is touched. marked (reach's): decide the
+        cells of its True blocks only (the others are False).
+        """
+        near = self._near(polygons)
+        if near is None:
+            return None
+        allowed = None
+        n, count = len(self.shape), len(self.turns)
+        if marked is not None:  # per level: (size of its blocks, their counts over layers)
+            allowed = []
+            for size in BLOCK_SIZES[:-1]:
+                step = max(size, REACH_BLOCK)
+                kept = _block_any(marked, n, step // REACH_BLOCK).reshape(count, -1)
+                allowed.append((step, np.concatenate((np.zeros((1, kept.shape[1]), np.int32),
+                                                      np.cumsum(kept, axis=0, dtype=np.int32)))))
+        result = self._run(*near, allowed=allowed)
+        if result is None:
+            return None
+        coords, hit, unsure = result
+        if marked is None:
+            return result
+        wanted = marked.reshape(count, -1)[:, np.ravel_multi_index(
+            tuple((coords // REACH_BLOCK).T), marked.shape[1:])]
+        return coords, hit & wanted, unsure & wanted
+
+    def _run(self, pieces, bearings, allowed=None, finest=None):
+        """
+        Run the levels over (block, piece, first layer, last layer, certain) states.
+
+        allowed: per level but the last, (step, counts (L + 1, blocks)): per block of ``step``
+        cells (a multiple of the level's and of REACH_BLOCK) the count of layers with cells
+        to decide before each sorted layer (None: every cell). finest: stop
+        after that level (not the cells') and return (blocks (c, n), per body its states
+        (block (m,), (piece, first, last, certain))); None: down to the cells, return
+        contacts' (cells, hit, unsure) without the within mask. None if nothing touches.
+        """
+        shape, count = self.shape, len(self.turns)
+
+        def rows(level, blocks):  # the allowed counts' columns of blocks (m, n) of a level
+            step = allowed[level][0]
+            return np.ravel_multi_index(tuple((blocks * BLOCK_SIZES[level] // step).T),
+                                        tuple(-(-shape // step)))
+
+        coords = _top_blocks(shape)
+        if allowed is not None:
+            coords = coords[allowed[0][1][-1, rows(0, coords)] > 0]
+        states = [(np.repeat(np.arange(len(coords)), len(pieces)),
+                   (np.tile(np.arange(len(pieces)), len(coords)),
+                    np.zeros(len(coords) * len(pieces), dtype=np.int64),
+                    np.full(len(coords) * len(pieces), count - 1, dtype=np.int64),
+                    np.ones(len(coords) * len(pieces), dtype=bool)))] * len(self.bounds)
+        parents, kid_ptr = np.arange(len(coords)), np.arange(len(coords) + 1)
+        # The last two levels run together: a block's cells are tested as soon as it
+        # touches, so that the pieces after the one that obstructs a cell in a layer skip it.
+        for level, size in enumerate(BLOCK_SIZES[:-1]):
+            if level:  # the children of the blocks some state still touches
+                parents = np.unique(np.concatenate([block for block, _ in states]))
+                kids, inside = _children(coords, parents, level, shape)
+                if allowed is not None:
+                    inside[inside] = allowed[level][1][-1, rows(level, kids[inside])] > 0
+                kid_ptr = np.concatenate(([0], np.cumsum(inside.reshape(len(parents),
+                                                                        -1).sum(1))))
+                coords = kids[inside]
+            rank = np.zeros(int(parents.max()) + 1, dtype=np.int64)
+            rank[parents] = np.arange(len(parents))
+            boxes, grow = self._boxes(coords, size), self._grown(size)
+            final = finest is None and level == len(BLOCK_SIZES) - 2
+            if final:  # the cells of these blocks, tested with them
+                kids, inside = _children(coords, np.arange(len(coords)), level + 1, shape)
+                cell_ptr = np.concatenate(([0], np.cumsum(inside.reshape(len(coords),
+                                                                         -1).sum(1))))
+                coords = kids[inside]
+                cell_boxes, cell_grow = self._boxes(coords, 1), self._grown(1)
+                hit, unsure = (np.zeros((count, len(coords)), dtype=bool) for _ in 'hu')
+                states = [_spread_out(*state) for state in states]
+            states = [
+                _layer_states(boxes, b, boxes.half[b] + grow[b], pieces, self.com, self.turns,
+                              bearings, body_states, np.concatenate(([0], np.cumsum(np.bincount(
+                                  rank[block], minlength=len(parents))))), kid_ptr,
+                              *(((cell_boxes, cell_boxes.half[b] + cell_grow[b], cell_ptr), hit,
+                                 unsure) if final else ()))
+                for b, (block, body_states) in enumerate(states)]
+            if final:
+                return coords, hit, unsure
+            if allowed is not None:  # only the states with cells to decide in their layers
+                columns = rows(level, coords)
+                states = [_allowed_states(allowed[level][1], columns, *state) for state in states]
+            if level == finest:
+                return coords, states
+            if not any(len(block) for block, _ in states):
+                return None
+
+
+def _allowed_states(counts: np.ndarray, columns: np.ndarray, block: np.ndarray, states: tuple):
+    """
+    Return the states (block (m,), (piece, first, last, certain)) with cells to decide.
+
+    counts (L + 1, k): per column the layers with cells to decide before each sorted layer;
+    columns (c,): each block's column.
+    """
+    column = columns[block]
+    piece, first, last, certain = states
+    keep = counts[last + 1, column] > counts[first, column]
+    return block[keep], (piece[keep], first[keep], last[keep], certain[keep])

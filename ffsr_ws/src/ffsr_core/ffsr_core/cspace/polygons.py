@@ -17,6 +17,7 @@ refused before any of it.
 
 from __future__ import annotations
 
+from collections import Counter
 from collections.abc import Mapping
 from dataclasses import dataclass, field, InitVar
 import re
@@ -322,3 +323,25 @@ def validate_polygons(items, max_vertices: int | None = MAX_VERTICES) -> tuple[P
         except PolygonError as exc:
             raise PolygonError(exc.reason, index, poly_id) from None
     return tuple(result)
+
+
+def changed_polygons(before, after) -> tuple[Polygon, ...]:
+    """
+    Return the validated polygons of ``before`` or ``after`` that are not in both.
+
+    Each an obstacle removed, added, or moved (its old and its new polygon): one counts as
+    in both when the other set holds one of the same id and the same vertices (m, as
+    stored: counter-clockwise), as often. Those of ``before`` first, each set's in its order.
+    """
+    def key(poly):
+        return poly.id, poly.vertices.shape, poly.vertices.tobytes()
+    before, after = validate_polygons(before), validate_polygons(after)
+    left, right = Counter(map(key, before)), Counter(map(key, after))
+    gone, new = left - right, right - left
+    changed = []
+    for polygons, surplus in ((before, gone), (after, new)):
+        for poly in polygons:
+            if surplus[key(poly)] > 0:
+                surplus[key(poly)] -= 1
+                changed.append(poly)
+    return tuple(changed)

@@ -18,15 +18,20 @@ Layers are built on first use and kept per maps object; the layers a window need
 built together in one cspace.obstruction_layers call (the same cells as one
 obstruction_map per layer, far faster: the layers differ by a rigid turn about the system
 CoM). With a fixed base the attitude never changes: one layer, the maps' own cells.
+Maps updated from others (build_maps' ``previous``: only the obstacles differ) get a stack
+that updates the layers their predecessor's stack has built (obstruction_layers'
+``previous``: only the cells the changed obstacles can reach), the same cells as anew.
 """
 
 from __future__ import annotations
 
-from ffsr_core.cspace.hybrid_map import clearance_map
+import weakref
+
+from ffsr_core.cspace.hybrid_map import clearance_map, obstruction_inputs
 from ffsr_core.cspace.obstruction_map import obstruction_layers
 from ffsr_core.dynamics.base_motion import attitude_change_along_path, segment_attitude_changes
 from ffsr_core.problem.paths import segments_free
-from ffsr_core.problem.space import cached, PlanningProblem
+from ffsr_core.problem.space import cached, maps_cache, PlanningProblem
 import numpy as np
 
 # Width of one attitude layer, rad: a conservative layer grows every body by its distance
@@ -42,11 +47,15 @@ class AttitudeStack:
     Layer indices k are integers (0 is the maps' attitude theta_ref); free(k) is a bool
     layer of grid.shape (True: free at every attitude of layer k), clearance(k) its
     distance (rad) from each cell centre to the nearest obstructed cell centre.
+    predecessor: the stack of the maps these maps were updated from (CSpaceMaps.predecessor),
+    same robot, width and attitudes, kept weakly: a layer it has built is updated from it
+    for the changed obstacles instead of built anew.
     """
 
     def __init__(self, problem: PlanningProblem, width: float = DEFAULT_LAYER_WIDTH,
-                 in_motion: bool = True):
+                 in_motion: bool = True, predecessor: 'AttitudeStack | None' = None):
         self.problem = problem
+        self._predecessor = None if predecessor is None else weakref.ref(predecessor)
         self.width = float(width)
         self.reference = float(problem.base_pose[2])
         # With a fixed base every attitude is the maps' one, and in_motion=False plans on
@@ -97,9 +106,10 @@ class AttitudeStack:
 
     def _build(self, ks) -> None:
         """
-        Build the layers ``ks`` (ints) not built yet, all in one obstruction_layers call.
+        Build the layers ``ks`` (ints) not built yet: one obstruction_layers call.
 
-        Without turns the single layer is the maps' own free cells.
+        Two when the predecessor has some of them: those updated from its layers, the others
+        anew. Without turns the single layer is the maps' own free cells.
         """
         missing = [k for k in ks if k not in self._free]
         if not missing:
@@ -108,12 +118,21 @@ class AttitudeStack:
         if not self.turns:
             self._free[0] = problem.free
             return
-        options = problem.maps.options
-        obstructed = obstruction_layers(
-            problem.model, problem.maps.polygons, problem.grid, problem.base_pose,
-            problem.reference_q, options.link_geometry, [self.attitude(k) for k in missing],
-            attitude_halfwidth=0.5 * self.width)
-        self._free.update(zip(missing, ~obstructed))
+        prior = None if self._predecessor is None else self._predecessor()
+        if prior is not None and (prior.width, prior.reference) != (self.width, self.reference):
+            prior = None
+        known = [] if prior is None else [k for k in missing if k in prior._free]
+        previous = None if not known else (~np.stack([prior._free[k] for k in known]),
+                                           prior.problem.maps.polygons)
+        for batch, previous in ((known, previous),
+                                ([k for k in missing if k not in known], None)):
+            if batch:
+                obstructed = obstruction_layers(
+                    problem.model, problem.maps.polygons, problem.grid, problem.base_pose,
+                    problem.reference_q, problem.maps.options.link_geometry,
+                    [self.attitude(k) for k in batch], attitude_halfwidth=0.5 * self.width,
+                    previous=previous)
+                self._free.update(zip(batch, ~obstructed))
 
     def clearance(self, k: int) -> np.ndarray:
         """
@@ -211,7 +230,17 @@ def attitude_stack(problem: PlanningProblem, in_motion: bool = True) -> Attitude
     """
     Return the problem's AttitudeStack, one per maps object (layers built as needed).
 
-    ``in_motion=False``: the single layer of the maps alone.
+    ``in_motion=False``: the single layer of the maps alone. Maps updated from others
+    (CSpaceMaps.predecessor, still alive) whose stack was made for the same robot: that
+    stack is the new one's predecessor (AttitudeStack).
     """
-    return cached(problem.maps, ('attitude_stack', in_motion),
-                  lambda: AttitudeStack(problem, in_motion=in_motion))
+    key = ('attitude_stack', in_motion)
+
+    def make():
+        maps, previous = problem.maps, problem.maps.predecessor
+        prior = None if previous is None else maps_cache(previous).get(key)
+        same = prior is not None and prior.turns and obstruction_inputs(
+            prior.problem.model, maps.grid, maps.options) == obstruction_inputs(
+            problem.model, maps.grid, maps.options)
+        return AttitudeStack(problem, in_motion=in_motion, predecessor=prior if same else None)
+    return cached(problem.maps, key, make)
