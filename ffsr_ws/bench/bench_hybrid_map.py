@@ -17,9 +17,12 @@ previous implementation), the same obstruction_map and hybrid_layer. Prints how 
 sets of layers agree: obstruction and clearance cells, coupling (max relative
 difference), hybrid (infinite cells, max absolute difference). No assertions on time.
 
-Last, on the paper grid: new maps for one moved obstacle (issue "Dynamic scenes", target
-under 30 ms), build_maps(previous=maps) reusing the coupling layer, against a build from
-scratch in the same run; every rebuild equal to the fresh one.
+Last, on the paper grid, one obstacle moved by 1 cm (issue #13 item 5, target under 30 ms):
+new maps by build_maps(previous=maps) (coupling reused, obstruction updated only where the
+moved obstacle can reach) against a build from scratch in the same run, every rebuild
+equal to the fresh one; and the planners' 51 attitude layers (the graph planners' first
+window, AttitudeStack.free_layers) of the new maps, updated from the previous maps'
+stack, against the same layers of fresh maps, identical.
 
     python ffsr_ws/bench/bench_hybrid_map.py [--scenario default] [--repeats 5]
 """
@@ -32,6 +35,8 @@ from benchkit import machine_description, median_time
 from ffsr_core.coupling import DEFAULT_FACTOR, DEFAULT_SCALAR
 from ffsr_core.cspace.hybrid_map import build_maps, hybrid_layer, normalise_coupling
 from ffsr_core.cspace.obstruction_map import obstruction_map
+from ffsr_core.planning.graph_search import ATTITUDE_WINDOW
+from ffsr_core.problem import attitude_stack, planning_problem
 from ffsr_core.scenario import load_scenario
 import numpy as np
 from scipy.ndimage import distance_transform_edt
@@ -139,25 +144,51 @@ def main():
 
 
 def moved_obstacle(scenario, reference_q, repeats: int):
-    """Print the time of new maps for one obstacle moved 1 cm, previous maps reused."""
+    """
+    Print the time of new maps and attitude layers for one obstacle moved by 1 cm each time.
+
+    Against fresh maps (and their fresh layers) in the same run; asserts every layer equal.
+    """
     maps = build_maps(scenario, reference_q=reference_q)
+    stack = attitude_stack(planning_problem(scenario, maps))
+    window = int(np.ceil(ATTITUDE_WINDOW / stack.width))
+    stack.free_layers(-window, window)
     first, *rest = scenario.obstacles
-    reused, fresh = [], []
+    times = {key: [] for key in ('maps', 'fresh maps', 'obstruction', 'fresh obstruction',
+                                 'layers', 'fresh layers')}
     for k in range(max(3, repeats)):
-        moved = scenario.with_obstacles([first.vertices + [0.01 * (k + 1), 0.0], *rest])
+        moved = scenario.with_obstacles([{'id': first.id,
+                                          'polygon': first.vertices + [0.01 * (k + 1), 0.0]},
+                                         *rest])
         start = time.perf_counter()
         rebuilt = build_maps(moved, previous=maps, reference_q=reference_q)
-        reused.append(time.perf_counter() - start)
+        times['maps'].append(time.perf_counter() - start)
         start = time.perf_counter()
         scratch = build_maps(moved, reference_q=reference_q)
-        fresh.append(time.perf_counter() - start)
-        assert np.array_equal(rebuilt.hybrid, scratch.hybrid), 'a rebuild differs'
+        times['fresh maps'].append(time.perf_counter() - start)
+        times['obstruction'].append(rebuilt.timings['obstruction'])
+        times['fresh obstruction'].append(scratch.timings['obstruction'])
+        assert rebuilt.predecessor is maps and all(np.array_equal(
+            getattr(rebuilt, name), getattr(scratch, name))
+            for name in ('obstructed', 'clearance', 'hybrid')), 'a rebuild differs'
+        layers = []
+        for key, built in (('layers', rebuilt), ('fresh layers', scratch)):
+            start = time.perf_counter()
+            layers.append(attitude_stack(planning_problem(moved, built)).free_layers(
+                -window, window)[1])
+            times[key].append(time.perf_counter() - start)
+        assert np.array_equal(*layers), 'updated attitude layers differ'
         maps = rebuilt
-    ms = 1e3 * np.median(reused)
-    print(f'one obstacle moved by 1 cm, paper grid: build_maps(previous=...) {ms:.1f} ms '
-          f'(target < 30: {"ok" if ms < 30 else "OVER"}; coupling '
-          f'{1e3 * rebuilt.timings["coupling"]:.2f} ms, reused), from scratch '
-          f'{1e3 * np.median(fresh):.1f} ms; every rebuild equal to the fresh one')
+    ms = {key: 1e3 * np.median(value) for key, value in times.items()}
+    print(f'one obstacle moved by 1 cm, paper grid, median of {len(times["maps"])}:')
+    print(f'  build_maps(previous=...) {ms["maps"]:.1f} ms (target < 30: '
+          f'{"ok" if ms["maps"] < 30 else "OVER"}; obstruction updated {ms["obstruction"]:.1f} '
+          f'ms, coupling reused, last run: {stages(rebuilt.timings)} ms), from scratch '
+          f'{ms["fresh maps"]:.1f} ms (obstruction {ms["fresh obstruction"]:.1f} ms); every '
+          'layer equal')
+    print(f'  {2 * window + 1} attitude layers of the new maps updated from the previous '
+          f'stack {ms["layers"]:.1f} ms, of fresh maps {ms["fresh layers"]:.1f} ms '
+          f'({ms["fresh layers"] / ms["layers"]:.1f}x); identical')
 
 
 if __name__ == '__main__':

@@ -56,6 +56,15 @@ about what 2 do once far pieces are dropped: ``_within_reach``). Contact of a bo
 a convex obstacle piece is an exact separating-axis test (closed: touching counts), the
 same sets as collision.robot_collides decides edge by edge; tests and the benchmark
 check that both give identical cells.
+
+Updates (``previous``: the cells of the same call with other obstacles): a cell is
+obstructed when any obstacle piece obstructs it, and each (cell, piece) decision depends
+on nothing else, so only cells a changed obstacle (removed, added, or moved: its old and
+its new place) can reach need deciding again. Their reach is the coarse-to-fine pass over
+the changed pieces alone, stopped at blocks of REACH_BLOCK cells per axis (per attitude
+layer for obstruction_layers) and grown by REACH_MARGIN; the cells of those blocks are
+decided again by every obstacle (the pass with the other blocks left out) and the rest
+copied: the same cells as a fresh build.
 """
 
 from __future__ import annotations
