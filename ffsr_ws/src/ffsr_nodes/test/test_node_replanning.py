@@ -111,6 +111,12 @@ def reach_with_obstacle(suite, obstacle_at):
     scene = [{'id': p.id, 'polygon': p.vertices.tolist()} for p in SCENARIO.obstacles]
     moved = []
 
+    def set_obstacles(obstacles):
+        before = client.latest(qos.MAP_INFO).map_id
+        client.set_obstacles((), extra=[(o['id'], o['polygon']) for o in obstacles])
+        assert wait_until(lambda: client.latest(qos.MAP_INFO).map_id > before, 30)
+    set_obstacles(scene)   # whatever an earlier test left
+
     def move_obstacle(feedback):
         assert wait_until(lambda: feedback and feedback[-1].progress >= MOVE_AT, 60), \
             'the first plan never got going'
@@ -118,9 +124,7 @@ def reach_with_obstacle(suite, obstacle_at):
         first = wait_until(lambda: next((p for p in client.received(qos.PLAN)
                                          if p.plan_id == plan_id), None), 10)
         moved.extend(scene + [obstacle_at(first)])
-        before = client.latest(qos.MAP_INFO).map_id
-        client.set_obstacles((), extra=[(o['id'], o['polygon']) for o in moved])
-        assert wait_until(lambda: client.latest(qos.MAP_INFO).map_id > before, 30)
+        set_obstacles(moved)
     status, result, feedback = client.send_goal(client.reach_goal_client, scenario_goal(),
                                                 timeout=120.0, sent=move_obstacle)
     return status, result, feedback, moved
@@ -171,6 +175,9 @@ def test_an_obstacle_moving_into_the_path_is_planned_round_without_a_stop(suite)
         poses[-1][2] - plans[0].start_base_pose[2], abs=1e-6)
     assert measured.peak_attitude_change == pytest.approx(
         np.max(np.abs(poses[:, 2] - plans[0].start_base_pose[2])), abs=1e-4)
+    # The planner's layers for the moved obstacle were updated from the maps before.
+    assert 'prepared in' in suite.procs['planner'].log_text()
+    assert '(updated from the maps before)' in suite.procs['planner'].log_text()
 
 
 def test_a_blocked_goal_stops_the_robot_safely_where_it_is(suite):

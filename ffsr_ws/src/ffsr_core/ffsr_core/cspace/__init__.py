@@ -13,7 +13,7 @@ from ffsr_core.cspace.grid import (  # noqa: F401
     DEFAULT_MAX_CELLS, DEFAULT_RESOLUTION, GridError, JointGrid)
 from ffsr_core.cspace.hybrid_map import (  # noqa: F401
     build_maps, clearance_map, CouplingNormalisation, CSpaceMaps, hybrid_layer, MapOptions,
-    normalise_coupling)
+    normalise_coupling, successor_maps)
 from ffsr_core.cspace.obstruction_map import (  # noqa: F401
     attitude_displacement_bounds, displacement_bounds, obstruction_layer, obstruction_layers,
     obstruction_map, sample_offsets)

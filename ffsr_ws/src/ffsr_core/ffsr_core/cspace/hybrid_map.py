@@ -366,6 +366,22 @@ def obstruction_inputs(model: RobotModel, grid: JointGrid, options: MapOptions) 
             options.link_geometry, options.base_mode, options.base_pose, options.reference_q)
 
 
+def successor_maps(maps: CSpaceMaps, model: RobotModel, previous: CSpaceMaps | None
+                   ) -> CSpaceMaps:
+    """
+    Return ``maps`` (built elsewhere: decoded from messages) with their obstruction_inputs.
+
+    Named the successor of ``previous`` (predecessor_ref) when only the obstacles differ (equal
+    obstruction_inputs for ``model``), as build_maps' ``previous`` does, so that what is kept per
+    maps (the planners' attitude layers) is updated from previous's instead of built anew.
+    Keep ``previous`` alive until then: the reference is weak.
+    """
+    key = obstruction_inputs(model, maps.grid, maps.options)
+    linked = previous is not None and previous.obstruction_inputs == key
+    return replace(maps, obstruction_inputs=key,
+                   predecessor_ref=weakref.ref(previous) if linked else None)
+
+
 def build_maps(source, polygons=None, grid: JointGrid | None = None,
                options: MapOptions | None = None, *, reference_q=None,
                previous: CSpaceMaps | None = None) -> CSpaceMaps:

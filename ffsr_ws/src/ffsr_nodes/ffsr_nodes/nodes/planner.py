@@ -45,6 +45,7 @@ from ffsr_core import (DEFAULT_ACCELERATION_LIMIT, DEFAULT_SAMPLE_TIME, DEFAULT_
                        DEFAULT_VELOCITY_LIMIT, load_robot, plan, PLANNERS, planning_problem,
                        PlanningError, PlanStatus, prepare_planners, SAMPLING_PLANNERS,
                        Termination)
+from ffsr_core.cspace import successor_maps
 from ffsr_msgs.action import ComputePlan
 from ffsr_msgs.msg import CSpaceLayers, MapInfo, Plan
 from ffsr_msgs.srv import PlanPath
@@ -124,10 +125,13 @@ class Planner(Node):
             return
         if self.ready is not None and self.ready[0].header == info.header:
             return
+        # The maps before, kept until the new ones are prepared: what only the obstacles
+        # changed is updated from them (the attitude layers: ffsr_core.successor_maps).
+        previous = None if self.ready is None else self.ready[2]
         try:
-            maps = maps_from_msgs(info, layers)
             same_robot = info.robot == self.scenario.robot.name
             model = self.scenario.robot if same_robot else load_robot(info.robot)
+            maps = successor_maps(maps_from_msgs(info, layers), model, previous)
             scenario = scenario_on_maps(self.scenario, model, maps)
         except Exception as err:  # malformed maps must not take the planner down
             self.get_logger().error(f'cannot use maps #{info.map_id}: {err!r}')
@@ -148,7 +152,9 @@ class Planner(Node):
         with self.plan_lock:
             prepare_planners(planning_problem(scenario, maps))
         self.get_logger().info(f'maps #{info.map_id}: planners prepared in '
-                               f'{time.perf_counter() - started:.2f} s')
+                               f'{time.perf_counter() - started:.2f} s'
+                               + (' (updated from the maps before)'
+                                  if maps.predecessor is not None else ''))
 
     # ------------------------------------------------------------- service
     def _plan_path(self, request, response):
