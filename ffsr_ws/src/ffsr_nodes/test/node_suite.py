@@ -16,6 +16,7 @@ simulator at 50x real time.
 from __future__ import annotations
 
 from collections import defaultdict
+from contextlib import contextmanager
 import threading
 
 import ffsr_core
@@ -378,15 +379,24 @@ class Suite:
                 f'{name} printed a traceback:\n{proc.log_text()}'
 
 
-@pytest.fixture(scope='module')
-def suite(ros_domain_id, tmp_path_factory, request):
-    """Yield the four nodes, started once for the test module."""
-    s = Suite(ros_domain_id, tmp_path_factory.mktemp('suite'))
+@contextmanager
+def running_suite(domain_id: int, log_dir, params=None, extra=()):
+    """Yield a started Suite (the four nodes, then the ``extra`` ones); stop it after."""
+    s = Suite(domain_id, log_dir, params)
     try:
         s.start_all()
+        for name in extra:
+            s.start(name)
         yield s
     except BaseException:
         print(s.launcher.report())
         raise
     finally:
         s.close()
+
+
+@pytest.fixture(scope='module')
+def suite(ros_domain_id, tmp_path_factory, request):
+    """Yield the four nodes, started once for the test module."""
+    with running_suite(ros_domain_id, tmp_path_factory.mktemp('suite')) as s:
+        yield s

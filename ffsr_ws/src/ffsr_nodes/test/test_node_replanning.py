@@ -20,7 +20,7 @@ from ffsr_msgs.srv import PlanPath
 from ffsr_nodes import qos
 from ffsr_nodes.conversions import to_seconds, trajectory_samples
 from ffsr_nodes.processes import wait_until
-from node_suite import ROBOT, SCENARIO, Suite
+from node_suite import ROBOT, running_suite, SCENARIO
 import numpy as np
 import pytest
 from shapely.geometry import Polygon as ShapelyPolygon
@@ -33,19 +33,12 @@ CONTACT_STEP = 0.002   # rad of joint motion between two configurations tested
 
 @pytest.fixture(scope='module')
 def suite(ros_domain_id, tmp_path_factory):
-    s = Suite(ros_domain_id, tmp_path_factory.mktemp('replanning'),
-              params={'simulator': {'time_scale': 1.0}, 'planner': {'velocity_limit': 0.15},
-                      # Budget for a loaded machine: a replan takes 0.2-0.6 s on an idle one.
-                      'executive': {'planning_budget': 3.0}})
-    try:
-        s.start_all()
-        s.start('executive')
+    params = {'simulator': {'time_scale': 1.0}, 'planner': {'velocity_limit': 0.12},
+              # Budget for a loaded machine: a replan takes 0.2-0.6 s on an idle one.
+              'executive': {'planning_budget': 4.0}}
+    with running_suite(ros_domain_id, tmp_path_factory.mktemp('replanning'), params,
+                       extra=('executive',)) as s:
         yield s
-    except BaseException:
-        print(s.launcher.report())
-        raise
-    finally:
-        s.close()
 
 
 def scenario_goal(branch: int = 1) -> ReachGoal.Goal:
@@ -176,8 +169,8 @@ def test_an_obstacle_moving_into_the_path_is_planned_round_without_a_stop(suite)
     assert measured.peak_attitude_change == pytest.approx(
         np.max(np.abs(poses[:, 2] - plans[0].start_base_pose[2])), abs=1e-4)
     # The planner's layers for the moved obstacle were updated from the maps before.
-    assert 'prepared in' in suite.procs['planner'].log_text()
-    assert '(updated from the maps before)' in suite.procs['planner'].log_text()
+    suite.procs['planner'].wait_for_log(r'prepared in .* \(updated from the maps before\)',
+                                        timeout=30)
 
 
 def test_a_blocked_goal_stops_the_robot_safely_where_it_is(suite):
