@@ -42,9 +42,8 @@ simulator:
     time_scale: 1.0               # 1: real time; 20: twenty times faster
     publish_rate: 50.0            # Hz
     link_geometry: rectangle
-    # Start of trajectories sent directly on /ffsr/execute_trajectory (a plan starts
-    # from its own start_base_pose); default: the scenario's base pose.
-    # base_pose: [0.0, 0.0, 0.0]  # m, m, rad
+    # A plan starts from its own start_base_pose, a trajectory sent directly on
+    # /ffsr/execute_trajectory where the maps (MapInfo) put the base at its first point.
 
 executive:
   ros__parameters:

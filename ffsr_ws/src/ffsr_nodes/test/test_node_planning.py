@@ -23,7 +23,7 @@ import xml.etree.ElementTree as ET
 
 from action_msgs.msg import GoalStatus
 from builtin_interfaces.msg import Duration
-from ffsr_core import (ATTITUDE_TOLERANCE, build_maps, DEFAULT_GOAL_TOLERANCE,
+from ffsr_core import (ATTITUDE_TOLERANCE, base_poses, build_maps, DEFAULT_GOAL_TOLERANCE,
                        integrate_base_motion, PLANNERS, robot_urdf)
 from ffsr_msgs.action import ExecutePlan
 from ffsr_msgs.msg import Plan, PlanEndpoint
@@ -112,10 +112,10 @@ def test_plan_execute_and_measure(suite, planner):  # noqa: F811
 
 def test_each_plan_runs_from_its_own_start_state(suite):  # noqa: F811
     """
-    A2->B2 starts with the base elsewhere than the simulator's base_pose parameter.
+    A2->B2 starts with the base elsewhere than the scenario's base pose.
 
-    That parameter is the scenario's base pose, the maps' convention at the reference
-    configuration. The simulator executes the plan from its start_base_pose and reaches B.
+    The scenario's base pose is the maps' convention at the reference configuration (A1).
+    The simulator executes the plan from its start_base_pose and reaches B.
     """
     client = suite.client
     answer = client.plan('shortest', **scenario_endpoints(2, 2))
@@ -154,7 +154,8 @@ def test_direct_trajectory_execution(suite):  # noqa: F811
     """
     client = suite.client
     before = {t: len(client.received(t)) for t in (qos.JOINT_STATES, qos.BASE_ODOM, qos.MARKERS)}
-    q0 = SCENARIO.reference_configuration()
+    reference = SCENARIO.reference_configuration()
+    q0 = reference + [0.3, -0.2]
     msg = JointTrajectory(joint_names=['joint_2', 'joint_1'])   # any order, by name
     for k, t in enumerate(np.linspace(0.0, 2.0, 21)):
         q = q0 + [-0.2 * t, 0.1 * t]
@@ -164,15 +165,18 @@ def test_direct_trajectory_execution(suite):  # noqa: F811
     measured = client.final_disturbance('')
     assert not measured.collided
     assert abs(measured.final_attitude_change) > 1e-3      # the arm's motion turned the base
-    # From the simulator's base_pose parameter (the scenario's), with no goal to measure.
-    assert_measured_matches_prediction(measured, msg, SCENARIO.base_pose)
+    # From where the maps put the free base at the first point (the system CoM of the
+    # scenario's start, its attitude), with no goal to measure.
+    start = base_poses(ROBOT, q0, 'free_floating', SCENARIO.base_pose, reference)
+    assert np.max(np.abs(start - SCENARIO.base_pose)) > 1e-3
+    assert_measured_matches_prediction(measured, msg, start)
     assert math.isnan(measured.goal_error)
     for topic, count in before.items():
         assert len(client.received(topic)) > count, topic
     odom = client.latest(qos.BASE_ODOM)
     assert (odom.header.frame_id, odom.child_frame_id) == ('world', 'base')
     theta = 2.0 * math.atan2(odom.pose.pose.orientation.z, odom.pose.pose.orientation.w)
-    assert theta == pytest.approx(SCENARIO.base_pose[2] + measured.final_attitude_change, abs=1e-9)
+    assert theta == pytest.approx(start[2] + measured.final_attitude_change, abs=1e-9)
     assert [odom.pose.pose.position.x, odom.pose.pose.position.y, theta] == pytest.approx(
         list(measured.base_pose), abs=1e-9)
     state = client.latest(qos.JOINT_STATES)

@@ -18,9 +18,11 @@ goes on from that plan's (Execution.continue_from), so its BaseDisturbance descr
 whole motion since the first plan's start.
 
 Each starts at its first point from rest, zero momentum, with the base at the start
-state it was planned from: a Plan's ``start_base_pose`` (one source of truth
-for maps, planner, metrics and simulator), and only for a trajectory sent directly,
-which carries none, the ``base_pose`` parameter (default: the scenario's). It is run
+state it was planned from: a Plan's ``start_base_pose`` (one source of truth for maps,
+planner, metrics and simulator); a trajectory sent directly, which carries none, starts
+where the maps' free-floating convention puts the base at its first point (MapInfo's
+base mode, base_pose and reference_q, as the planner would; the scenario's until the
+first MapInfo), so nothing of the simulator's own can disagree with them. It is run
 by ffsr_core.Execution: the joints follow the trajectory's points, linearly in between
 (as ffsr_core's offline prediction assumes); the base motion from momentum conservation
 is integrated once per trajectory, as it arrives (ffsr_core.integrate_base_motion,
@@ -53,7 +55,7 @@ import threading
 import time
 
 from ffsr_core import Execution, HANDOVER_TOLERANCE, load_robot, robot_urdf
-from ffsr_core.cspace import LINK_GEOMETRIES
+from ffsr_core.cspace import base_poses, LINK_GEOMETRIES
 from ffsr_msgs.action import ExecutePlan
 from ffsr_msgs.msg import BaseDisturbance, MapInfo, ObstacleArray, Plan
 from ffsr_nodes import qos
@@ -78,15 +80,11 @@ CANCEL_POLL = 0.05
 R = ExecutePlan.Result
 
 PARAMS = [
-    Param('scenario', 'default', 'Scenario (shipped name or YAML path) giving the defaults of '
-          'robot and base_pose.', read_only=True),
+    Param('scenario', 'default', 'Scenario (shipped name or YAML path) giving the robot and the '
+          "base's start convention until the first MapInfo.", read_only=True),
     Param('robot', from_scenario(lambda s: s.robot.name),
           "Robot preset name or YAML path (default: the scenario's), executed until the first "
           'MapInfo names the robot the maps were built for.', read_only=True),
-    Param('base_pose', from_scenario(lambda s: [float(v) for v in s.base_pose]),
-          'Base CoM x, y (m) and attitude (rad), frame world, at the first point of a '
-          'trajectory sent directly on /ffsr/execute_trajectory (a plan from /ffsr/plan '
-          'starts from its own start_base_pose).', length=3),
     Param('time_scale', 1.0, 'Trajectory seconds executed per wall-clock second (1: real '
           'time, 20: twenty times faster).', range=(0.01, 1000.0)),
     Param('publish_rate', 50.0, 'Rate of the simulation steps and of the joint state, '
@@ -131,9 +129,13 @@ class Simulator(Node):
         try:
             self.model = load_robot(self.params['robot'])
             self.robot = self.params['robot']   # the name or path self.model was loaded from
-            q0 = self.params.scenario().reference_configuration()
+            scenario = self.params.scenario()
+            q0 = scenario.reference_configuration()
         except (ValueError, OSError) as err:
             raise ConfigError(err) from None
+        # Where the maps put the base (mode, base pose, the configuration it holds at): the
+        # start of trajectories sent directly; MapInfo's from the first one on.
+        self.convention = (scenario.base_mode, np.asarray(scenario.base_pose, dtype=float), q0)
         self.started_at = self.get_clock().now()
         self.polygons = ()
         # The _Run under way (None: idle). Its base motion was integrated as it arrived,
@@ -142,7 +144,7 @@ class Simulator(Node):
         self.last_run = None   # the _Run that ended last (a replan may continue it)
         self.lock = threading.Lock()
         self.last_step = time.monotonic()
-        self.q, self.pose = q0, np.asarray(self.params['base_pose'], dtype=float)
+        self.q, self.pose = q0, self.direct_start(q0)
         # The robot's URDF, latched: robot_state_publisher and RViz's RobotModel take it,
         # with /ffsr/joint_states (joint_1..joint_n) and the odometry's world -> base.
         self.description_publisher = self.create_publisher(String, qos.ROBOT_DESCRIPTION,
@@ -163,8 +165,8 @@ class Simulator(Node):
                                    cancel_callback=lambda _: CancelResponse.ACCEPT,
                                    callback_group=ReentrantCallbackGroup())
         self.get_logger().info(
-            f'robot {self.params["robot"]}, base pose of direct trajectories '
-            f'{self.pose.tolist()} (plans: their start_base_pose), time scale '
+            f'robot {self.params["robot"]}, direct trajectories start where the maps put the '
+            '(free) base, plans from their start_base_pose; time scale '
             f'{self.params["time_scale"]:g}; executing trajectories from {qos.PLAN}, '
             f'{qos.EXECUTE_TRAJECTORY} and goals of {qos.EXECUTE} (each preempts the one '
             'running)')
@@ -174,8 +176,16 @@ class Simulator(Node):
             self.destroy_timer(self.timer)
             self.timer = self.create_timer(1.0 / self.params['publish_rate'], self._step)
 
+    def direct_start(self, q0) -> np.ndarray:
+        """Return the base pose (3,) at a direct trajectory's first point q0 (n,) rad."""
+        mode, pose, reference = self.convention
+        return np.array(base_poses(self.model, q0, mode, pose, reference), dtype=float)
+
     def _on_map_info(self, msg: MapInfo):
-        """Execute the robot the maps (and so the plans) were built for."""
+        """Execute the robot the maps (and so the plans) were built for, from their convention."""
+        self.convention = (msg.base_mode, np.asarray(msg.base_pose, dtype=float),
+                           np.asarray(msg.reference_q, dtype=float) if len(msg.reference_q)
+                           else None)
         if msg.robot == self.robot:
             return
         try:
@@ -221,8 +231,13 @@ class Simulator(Node):
                               (msg.goal_point.x, msg.goal_point.y))
 
     def _on_direct(self, msg: JointTrajectory):
-        # A bare trajectory carries no start state or goal: the base_pose parameter, no goal.
-        self._execute_message('', msg, self.params['base_pose'], None)
+        # A bare trajectory carries no start state or goal: the maps' convention, no goal.
+        try:
+            q0 = trajectory_samples(msg, self.model.n_joints)[1][0]
+        except MessageError as err:
+            self.get_logger().error(f'not executing a direct trajectory: {err}')
+            return
+        self._execute_message('', msg, self.direct_start(q0), None)
 
     def _execute_message(self, plan_id: str, msg: JointTrajectory, base_pose, goal_point):
         try:
