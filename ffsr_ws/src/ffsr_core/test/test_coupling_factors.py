@@ -4,7 +4,7 @@
 
 from ffsr_core.coupling import (coupling_factor, coupling_map, DEFAULT_CLIP, FACTORS, SCALARS,
                                 singular_value_range, singular_values)
-from ffsr_core.coupling.factors import cell_coupling_rows
+from ffsr_core.robot.kernels import cell_coupling_rows
 from ffsr_core.cspace.grid import JointGrid
 from ffsr_core.robot.loader import robot_from_dict
 import numpy as np
@@ -26,8 +26,13 @@ def svd_values(matrices):
     return np.linalg.svd(matrices, compute_uv=False)[..., ::-1]
 
 
-def test_compiled_rows_of_one_configuration_equal_the_coupling_matrix(robot):
-    """cell_coupling_rows (compiled, one configuration) gives J_bm's rows, any base attitude."""
+def test_compiled_rows_of_one_configuration_solve_the_momentum_equations(robot):
+    """
+    cell_coupling_rows (compiled, one configuration) gives J_bm = -H_b^-1 H_bm, any attitude.
+
+    Against numpy's solve of the momentum matrices (their own, numpy, sums), and against
+    RobotModel.coupling_matrix, which is made of it for batches.
+    """
     qs = configurations(robot, count=20, seed=6)
     links, constants = robot.kernel_parameters()
     bx, by = robot.base.joint_offset
@@ -39,8 +44,10 @@ def test_compiled_rows_of_one_configuration_equal_the_coupling_matrix(robot):
                            np.cos(theta0) * bx - np.sin(theta0) * by,
                            np.sin(theta0) * bx + np.cos(theta0) * by,
                            np.empty(n), np.empty(n), rows[0], rows[1], rows[2])
-        expected = robot.coupling_matrix(q, theta0)
-        np.testing.assert_allclose(rows, expected, rtol=1e-12, atol=1e-14 * np.abs(expected).max())
+        h_b, h_bm = robot.momentum_matrices(q, theta0)
+        expected = -np.linalg.solve(h_b, h_bm)
+        np.testing.assert_allclose(rows, expected, rtol=1e-10, atol=1e-13 * np.abs(expected).max())
+        np.testing.assert_array_equal(rows, robot.coupling_matrix(q, theta0))
 
 
 def test_forward_singular_values_match_svd(robot):

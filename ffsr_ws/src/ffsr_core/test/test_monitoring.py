@@ -22,7 +22,7 @@ ROBOT = SCENARIO.robot
 
 @pytest.fixture(scope='module')
 def first():
-    """The scenario's A1 -> B1 plan (hybrid_optimal, timed) and its executed base motion."""
+    """Return the scenario's A1 -> B1 plan (hybrid_optimal, timed) and its executed base motion."""
     result = plan(SCENARIO, 'hybrid_optimal', start_branch=1, goal_branch=1, trajectory=True)
     assert result.succeeded, result.message
     trajectory = result.trajectory

@@ -52,6 +52,7 @@ from __future__ import annotations
 
 import math
 
+from ffsr_core.robot.kernels import cell_coupling_rows
 from numba import njit
 import numpy as np
 
@@ -80,50 +81,6 @@ def _check_name(value: str, valid: tuple[str, ...], what: str) -> None:
 def _value_count(factor: str, n_joints: int) -> int:
     """Return k, how many singular values the factor counts: 1 or min(2, n)."""
     return 1 if factor.endswith('rotational') else min(2, n_joints)
-
-
-@njit(cache=True, inline='always')
-def cell_coupling_rows(links, constants, cos_phi, sin_phi, p1x, p1y, px, py, jx, jy, jw):
-    """
-    Write the rows of J_bm at one configuration into jx, jy, jw (each (n,)).
-
-    Compiled, one configuration at a time, for the kernels below that loop over many: the
-    same sums as RobotModel._momentum_terms and _coupling_rows (docs/physics.md section 2),
-    without (..., n) temporaries; tests hold it equal to RobotModel.coupling_matrix. Here
-    rather than in robot/model.py because numba's cache notices changes to a kernel's own
-    file only. links, constants: RobotModel.kernel_parameters(). cos_phi, sin_phi (n,):
-    the links' absolute angles phi_i; (p1x, p1y): joint 1 relative to the base CoM, m,
-    inertial axes. px, py (n,): scratch, left holding the joints relative to the base CoM.
-    Units as coupling_rows: m/rad (jx, jy), rad/rad (jw).
-    """
-    n = cos_phi.shape[0]
-    payload, total, base_inertia = constants[0], constants[1], constants[2]
-    # links rows: length, CoM distance, mass, downstream mass, downstream inertia (indexed
-    # in place: a row view per call would cost more than the arithmetic).
-    x, y = p1x, p1y
-    for j in range(n):
-        px[j], py[j] = x, y
-        x += links[0, j] * cos_phi[j]
-        y += links[0, j] * sin_phi[j]
-    # Downstream first moment s = sum m_b r_b and second moment sum m_b |r_b|^2 (suffix
-    # sums from the payload at the tip inwards); jx, jy hold d_j, jw the angular row.
-    sx, sy, second = payload * x, payload * y, payload * (x * x + y * y)
-    for j in range(n - 1, -1, -1):
-        rx = px[j] + links[1, j] * cos_phi[j]
-        ry = py[j] + links[1, j] * sin_phi[j]
-        sx += links[2, j] * rx
-        sy += links[2, j] * ry
-        second += links[2, j] * (rx * rx + ry * ry)
-        jx[j] = sx - links[3, j] * px[j]
-        jy[j] = sy - links[3, j] * py[j]
-        jw[j] = links[4, j] + second - (sx * px[j] + sy * py[j])
-    cx, cy = sx / total, sy / total
-    inertia_about_com = base_inertia + links[4, 0] + second - total * (cx * cx + cy * cy)
-    for j in range(n):
-        dx, dy = jx[j], jy[j]
-        jw[j] = (cx * dx + cy * dy - jw[j]) / inertia_about_com
-        jx[j] = cy * jw[j] + dy / total
-        jy[j] = -cx * jw[j] - dx / total
 
 
 @njit(cache=True, inline='always')

@@ -25,6 +25,7 @@ from __future__ import annotations
 from itertools import product
 
 from ffsr_core.cspace.grid import JointGrid
+from numba import njit
 import numpy as np
 
 # Steps of at most this fraction of a cell: the rows of a returned path (interface) and
@@ -125,26 +126,54 @@ def interpolate(grid: JointGrid, fields: np.ndarray, q, finite: bool = False) ->
 
     (..., F). Periodic axes wrap; the others clamp at the outer centres. Infinite values (a
     clearance layer without obstacles) stay infinite where they weigh in; a centre of weight 0 adds
-    nothing, whatever its value (not inf * 0). ``finite=True`` promises finite fields and skips
-    that care (faster).
+    nothing, whatever its value (not inf * 0). ``finite`` is accepted for the callers that know
+    their fields are finite; both cases take the same compiled pass (_multilinear).
     """
     q = np.asarray(q, dtype=float)
-    u = grid_coordinates(grid, q) - 0.5
-    shape = np.asarray(grid.shape)
-    u = np.where(grid.periodic, u, np.clip(u, 0.0, shape - 1.0))
-    base = np.floor(u).astype(np.int64)
-    frac = u - base
-    flat = fields.reshape(fields.shape[0], -1)
-    result = np.zeros(q.shape[:-1] + (fields.shape[0],))
-    for corner in product((0, 1), repeat=grid.n_joints):
-        corner = np.asarray(corner)
-        weight = np.prod(np.where(corner, frac, 1.0 - frac), axis=-1)[..., None]
-        values = np.moveaxis(flat[:, _flat_index(grid, base + corner)], 0, -1)
-        if finite:
-            result += weight * values
-        else:
-            result += np.multiply(weight, values, out=np.zeros(result.shape), where=weight > 0)
-    return result
+    u = (grid_coordinates(grid, q) - 0.5).reshape(-1, grid.n_joints)
+    flat = np.ascontiguousarray(fields, dtype=float).reshape(fields.shape[0], -1)
+    result = _multilinear(flat, np.asarray(grid.shape, dtype=np.int64),
+                          np.asarray(grid.periodic, dtype=np.bool_), np.ascontiguousarray(u))
+    return result.reshape(q.shape[:-1] + (fields.shape[0],))
+
+
+@njit(cache=True)
+def _multilinear(flat, shape, periodic, u):
+    """
+    Return the fields flat (F, C) interpolated at cell coordinates u (M, n) (centres at integers).
+
+    The corners in the order of itertools.product((0, 1), repeat=n) (axis 0 slowest), their weights
+    multiplied axis by axis, so that the sums are those of the straightforward numpy loop; a corner
+    of weight 0 is skipped (an infinite value there adds nothing).
+    """
+    m_count, n = u.shape
+    out = np.zeros((m_count, flat.shape[0]))
+    base = np.empty(n, np.int64)
+    frac = np.empty(n)
+    for m in range(m_count):
+        for k in range(n):
+            x = u[m, k]
+            if not periodic[k]:
+                x = min(max(x, 0.0), shape[k] - 1.0)
+            b = np.floor(x)
+            base[k] = np.int64(b)
+            frac[k] = x - b
+        for corner in range(1 << n):
+            weight = 1.0
+            index = 0
+            for k in range(n):
+                bit = (corner >> (n - 1 - k)) & 1
+                weight *= frac[k] if bit else 1.0 - frac[k]
+                i = base[k] + bit
+                if periodic[k]:
+                    i %= shape[k]
+                else:
+                    i = min(max(i, 0), shape[k] - 1)
+                index = index * shape[k] + i
+            if weight > 0.0:
+                for f in range(flat.shape[0]):
+                    out[m, f] += weight * flat[f, index]
+    return out
 
 
 def _index_span(u: np.ndarray, tolerance: float = LINE_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:

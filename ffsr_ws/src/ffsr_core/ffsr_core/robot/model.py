@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import NamedTuple
 
 from ffsr_core.geometry import rotate, unit
+from ffsr_core.robot.kernels import coupling_rows_at
 import numpy as np
 
 # How the base moves while the arm does: held in place (fixed) or free floating
@@ -287,30 +288,27 @@ class RobotModel:
         h_bm = np.stack((-t.dy, t.dx, t.ang), axis=-2)
         return h_b, h_bm
 
-    def _coupling_rows(self, t: _MomentumTerms):
-        """
-        Rows (J_bv_x, J_bv_y, J_bw) of J_bm, each (..., n), from the momentum terms.
-
-        Closed form of -H_b^-1 H_bm through the Schur complement of H_b's mass block:
-        H_w - M |c|^2 is the system's inertia about its CoM (always positive), and zero
-        linear momentum gives v0 = -perp(c) w0 - perp(d) qdot / M.
-        """
-        M = self.total_mass
-        inertia_about_com = t.h_w - M * (t.cx * t.cx + t.cy * t.cy)
-        j_bw = (t.cx[..., None] * t.dx + t.cy[..., None] * t.dy - t.ang) \
-            / inertia_about_com[..., None]
-        j_bvx = t.cy[..., None] * j_bw + t.dy / M
-        j_bvy = -t.cx[..., None] * j_bw - t.dx / M
-        return j_bvx, j_bvy, j_bw
-
     def coupling_rows(self, q, theta0=0.0):
         """
         Return the rows of J_bm as three arrays (J_bv_x, J_bv_y, J_bw), each (..., n).
 
-        Same values as :meth:`coupling_matrix` without stacking them, for large batches
-        (coupling maps). Units: m/rad for J_bv (inertial frame), rad/rad for J_bw.
+        Same values as :meth:`coupling_matrix` without stacking them, for large batches.
+        Units: m/rad for J_bv (inertial frame), rad/rad for J_bw. Compiled, one configuration
+        at a time (robot.kernels: the closed form of -H_b^-1 H_bm, the one written).
         """
-        return self._coupling_rows(self._momentum_terms(q, theta0))
+        q = np.asarray(q, dtype=float)
+        theta0 = np.asarray(theta0, dtype=float)
+        shape = np.broadcast_shapes(q.shape[:-1], theta0.shape)
+        n = self.n_joints
+        theta0 = np.broadcast_to(theta0, shape).reshape(-1)
+        phi = theta0[:, None] + np.cumsum(np.broadcast_to(q, shape + (n,)).reshape(-1, n),
+                                          axis=-1)
+        p1 = rotate(theta0, self._b0)
+        rows = np.empty((3, phi.shape[0], n))
+        coupling_rows_at(*self.kernel_parameters(), np.cos(phi), np.sin(phi),
+                         np.ascontiguousarray(p1[..., 0]), np.ascontiguousarray(p1[..., 1]),
+                         *rows)
+        return tuple(r.reshape(shape + (n,)) for r in rows)
 
     def coupling_matrix(self, q, theta0=0.0) -> np.ndarray:
         """
@@ -352,7 +350,7 @@ class RobotModel:
         Of the free-floating robot: J* = J_m + J_b J_bm (inertial frame, m/s and rad/s).
         """
         t = self._momentum_terms(q, theta0)
-        j_bvx, j_bvy, j_bw = self._coupling_rows(t)
+        j_bvx, j_bvy, j_bw = self.coupling_rows(q, theta0)
         # J_b [v0; w0] = [v0 + w0 perp(p_e - r0); w0]
         base_term = np.stack((j_bvx - t.pey[..., None] * j_bw,
                               j_bvy + t.pex[..., None] * j_bw, j_bw), axis=-2)
