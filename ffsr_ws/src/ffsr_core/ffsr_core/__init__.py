@@ -20,8 +20,8 @@ from ffsr_core.coupling import (  # noqa: F401
 # --- configuration space (cspace/)
 from ffsr_core.cspace import (  # noqa: F401
     base_poses, build_maps, clearance_map, CouplingNormalisation, CSpaceMaps, from_occupancy_grid,
-    GridError, JointGrid, MapOptions, obstruction_map, OccupancyLayout, Polygon, PolygonError,
-    robot_collides, to_occupancy_grid, validate_polygons)
+    GridError, JointGrid, MapOptions, obstruction_map, OccupancyLayout, planar_slice, Polygon,
+    PolygonError, robot_collides, slice_cut, to_occupancy_grid, validate_polygons)
 
 # --- base motion (dynamics/)
 from ffsr_core.dynamics import (  # noqa: F401

@@ -2,8 +2,9 @@
 # Copyright 2026 The ffsr authors
 """OccupancyGrid layout: index mapping, metadata and exact round trips."""
 
-from ffsr_core.cspace.grid import JointGrid
-from ffsr_core.cspace.occupancy import from_occupancy_grid, OccupancyLayout, to_occupancy_grid
+from ffsr_core.cspace.grid import GridError, JointGrid
+from ffsr_core.cspace.occupancy import (from_occupancy_grid, OccupancyLayout, planar_slice,
+                                        slice_cut, to_occupancy_grid)
 import numpy as np
 import pytest
 
@@ -74,3 +75,39 @@ def test_unknown_cells_and_bad_layouts():
     with pytest.raises(ValueError, match='2 joints'):
         three = JointGrid([0, 0, 0], [1, 1, 1], 0.5)
         to_occupancy_grid(np.zeros(three.shape), three, 'coupling')
+
+
+def test_a_three_joint_layer_is_laid_out_as_its_slice_through_a_configuration():
+    """The slice holds exactly the cells whose joints 3.. are those of the configuration's cell."""
+    grid = JointGrid([0.0, 0.0, 0.0], [np.pi, 2 * np.pi, 2 * np.pi], 0.3, [False, True, True])
+    rng = np.random.default_rng(1)
+    obstructed = rng.random(grid.shape) < 0.3
+    q = np.array([1.0, 2.0, 4.4])
+    k = int(4.4 // grid.resolution[2])   # joint 3's cell, counted by hand
+    cut = slice_cut(grid, q)
+    np.testing.assert_allclose(cut, [(k + 0.5) * grid.resolution[2]])
+    plane, plane_grid = planar_slice(obstructed, grid, cut)
+    np.testing.assert_array_equal(plane, obstructed[:, :, k])
+    assert plane_grid.shape == grid.shape[:2] and list(plane_grid.periodic) == [False, True]
+    np.testing.assert_allclose(plane_grid.resolution, grid.resolution[:2], rtol=1e-12)
+    back = from_occupancy_grid(to_occupancy_grid(plane, plane_grid, 'obstruction'),
+                               'obstruction')
+    np.testing.assert_array_equal(back, obstructed[:, :, k])
+    # A cut angle anywhere in that cell selects it; two joints need no cut.
+    np.testing.assert_array_equal(planar_slice(obstructed, grid, cut + 0.4 * grid.resolution[2])
+                                  [0], plane)
+    two = JointGrid(resolution=0.5)
+    layer = rng.random(two.shape)
+    assert planar_slice(layer, two)[0] is layer and planar_slice(layer, two)[1] is two
+    assert slice_cut(two, [1.0, 1.0]).shape == (0,)
+
+
+def test_a_slice_needs_one_cut_angle_per_further_joint_inside_the_grid():
+    grid = JointGrid([0.0, 0.0, 0.0], [1.0, 1.0, 1.0], 0.25)
+    layer = np.zeros(grid.shape)
+    with pytest.raises(ValueError, match='cut at 1 angles'):
+        planar_slice(layer, grid)
+    with pytest.raises(GridError, match='outside'):
+        planar_slice(layer, grid, [1.5])
+    with pytest.raises(ValueError, match='3 joints'):
+        slice_cut(grid, [0.5, 0.5])

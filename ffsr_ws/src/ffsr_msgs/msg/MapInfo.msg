@@ -34,6 +34,11 @@ float64[] joint_lower
 float64[] joint_upper
 float64[] resolution
 bool[] periodic
+# The OccupancyGrid layers are 2-D (joint 1 along x, joint 2 along y). For more joints they
+# are the slice through one cell of each of joints 3..n, the cell holding the scenario's
+# start configuration; these are those cells' centre angles (rad, n - 2 values; empty for
+# two joints). /ffsr/map/layers holds every cell.
+float64[] slice_joints
 uint32 obstructed_cells
 float64 build_time
 # The obstacles (inertial frame "world", m) this build used.

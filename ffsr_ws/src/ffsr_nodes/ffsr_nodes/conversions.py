@@ -18,7 +18,7 @@ import math
 
 from builtin_interfaces.msg import Duration
 from ffsr_core import (clearance_map, CouplingNormalisation, CSpaceMaps, from_occupancy_grid,
-                       JointGrid, MapOptions, OccupancyLayout, to_occupancy_grid,
+                       JointGrid, MapOptions, OccupancyLayout, planar_slice, to_occupancy_grid,
                        validate_polygons)
 from ffsr_core.cspace import MAX_VERTICES
 from ffsr_msgs.msg import (BaseDisturbance, CSpaceLayers, MapInfo, Obstacle, ObstacleArray,
@@ -92,11 +92,16 @@ def polygons_from_array(msg: ObstacleArray, max_vertices: int | None = MAX_VERTI
 
 
 # ------------------------------------------------------------------------ maps
-def occupancy_grid_msgs(maps: CSpaceMaps, header: Header) -> dict[str, OccupancyGrid]:
-    """Return the three layers of ``maps`` as OccupancyGrid messages, by layer kind."""
+def occupancy_grid_msgs(maps: CSpaceMaps, header: Header, cut=()) -> dict[str, OccupancyGrid]:
+    """
+    Return the three layers of ``maps`` as OccupancyGrid messages, by layer kind.
+
+    Two joints: the layers whole; more: their joints-1-2 slice at ``cut``, the angles (n - 2,)
+    rad of joints 3..n (ffsr_core.slice_cut; MapInfo.slice_joints says which).
+    """
     grids = {}
     for kind, attribute in LAYER_ATTRIBUTES.items():
-        layout = to_occupancy_grid(getattr(maps, attribute), maps.grid, kind)
+        layout = to_occupancy_grid(*planar_slice(getattr(maps, attribute), maps.grid, cut), kind)
         msg = OccupancyGrid(header=header)
         msg.info.map_load_time = header.stamp
         msg.info.resolution = layout.resolution
@@ -109,7 +114,8 @@ def occupancy_grid_msgs(maps: CSpaceMaps, header: Header) -> dict[str, Occupancy
 
 
 def map_info_msg(maps: CSpaceMaps, map_id: int, session_id: str, robot: str,
-                 header: Header) -> MapInfo:
+                 header: Header, cut=()) -> MapInfo:
+    """Return the MapInfo of ``maps``; ``cut``: where the OccupancyGrid layers slice them."""
     o, grid = maps.options, maps.grid
     return MapInfo(
         header=header, map_id=map_id, session_id=session_id, robot=robot, factor=o.factor,
@@ -121,7 +127,7 @@ def map_info_msg(maps: CSpaceMaps, map_id: int, session_id: str, robot: str,
         link_geometry=o.link_geometry, base_pose=list(o.base_pose),
         reference_q=list(o.reference_q or ()), joint_lower=grid.lower.tolist(),
         joint_upper=grid.upper.tolist(), resolution=grid.resolution.tolist(),
-        periodic=[bool(p) for p in grid.periodic],
+        periodic=[bool(p) for p in grid.periodic], slice_joints=[float(v) for v in cut],
         obstructed_cells=int(np.count_nonzero(maps.obstructed)),
         build_time=float(maps.timings.get('total', 0.0)),
         obstacles=obstacle_msgs(maps.polygons))
@@ -188,8 +194,9 @@ def maps_from_grids(info: MapInfo, layers: dict[str, OccupancyGrid]) -> CSpaceMa
     these, not for planning), the rest as maps_from_msgs.
     """
     if len(info.resolution) != 2:
-        raise MessageError(f'map info describes {len(info.resolution)} joints; '
-                           'OccupancyGrid layers hold 2')
+        raise MessageError(f'map info describes {len(info.resolution)} joints; the '
+                           'OccupancyGrid layers hold a slice of 2: rebuild the maps from '
+                           'the CSpaceLayers (maps_from_msgs)')
     decoded = {}
     for kind, msg in layers.items():
         layout = OccupancyLayout(np.frombuffer(msg.data, dtype=np.int8), msg.info.width,

@@ -16,8 +16,8 @@ from ffsr_core.cspace.hybrid_map import (  # noqa: F401
     normalise_coupling)
 from ffsr_core.cspace.obstruction_map import (  # noqa: F401
     attitude_displacement_bounds, displacement_bounds, obstruction_layer, obstruction_layers,
-    obstruction_map, sample_offsets)
+    obstruction_map, sample_offsets, samples_per_axis)
 from ffsr_core.cspace.occupancy import (  # noqa: F401
-    from_occupancy_grid, OccupancyLayout, to_occupancy_grid)
+    from_occupancy_grid, OccupancyLayout, planar_slice, slice_cut, to_occupancy_grid)
 from ffsr_core.cspace.polygons import (  # noqa: F401
     MAX_VERTICES, Polygon, PolygonError, validate_polygons)

@@ -3,7 +3,11 @@
 """
 Map layers to and from the nav_msgs/OccupancyGrid layout, as plain arrays.
 
-Two-joint grids only. Layout (the nodes copy these fields into the message):
+An OccupancyGrid is 2-D: a map of two joints is laid out whole, one of more joints as
+its joints-1-2 slice (``planar_slice``) through one cell of each further joint, the
+cells that hold a given configuration (the map server: the scenario's start; the cut's
+cell-centre angles, ``slice_cut``, travel in ffsr_msgs/MapInfo.slice_joints). Layout (the
+nodes copy these fields into the message):
 
 - x = joint 1 = column index ``i`` (0..width-1), y = joint 2 = row index ``j``
   (0..height-1); ``data[j * width + i]`` is cell (i, j) of a layer of grid.shape
@@ -67,11 +71,46 @@ def _check_kind(kind: str) -> None:
         raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
 
 
+def slice_cut(grid: JointGrid, through) -> np.ndarray:
+    """
+    Return the cell-centre angles (n - 2,) rad of joints 3..n of the cell holding ``through``.
+
+    ``through``: a configuration (n,) rad inside the grid (GridError otherwise); for two joints
+    the cut is empty.
+    """
+    through = np.asarray(through, dtype=float).reshape(-1)
+    if through.shape != (grid.n_joints,):
+        raise ValueError(f'the slice goes through a configuration of {grid.n_joints} joints, '
+                         f'got {through.tolist()}')
+    return grid.angle_of(grid.index_of(through))[2:]
+
+
+def planar_slice(layer, grid: JointGrid, cut=()) -> tuple[np.ndarray, JointGrid]:
+    """
+    Return (the joints-1-2 slice (shape[0], shape[1]) of a layer of grid.shape, its grid).
+
+    ``cut``: angles (n - 2,) rad of joints 3..n (slice_cut; each selects the cell holding it),
+    empty for two joints, whose layer and grid come back as they are. Raises ValueError for a
+    cut of the wrong length, GridError for one outside the grid.
+    """
+    cut = np.asarray(cut, dtype=float).reshape(-1)
+    layer = np.asarray(layer)
+    if cut.shape != (grid.n_joints - 2,):
+        raise ValueError(f'a slice of a {grid.n_joints}-joint grid is cut at {grid.n_joints - 2} '
+                         f'angles (joints 3..n), got {cut.tolist()}')
+    if grid.n_joints == 2:
+        return layer, grid
+    cells = grid.index_of(np.concatenate((grid.lower[:2], cut)))[2:]
+    plane = JointGrid(grid.lower[:2], grid.upper[:2], grid.resolution[:2], grid.periodic[:2])
+    return layer[(slice(None), slice(None), *cells)], plane
+
+
 def to_occupancy_grid(layer, grid: JointGrid, kind: str) -> OccupancyLayout:
     """Encode a layer of grid.shape (two joints) as an OccupancyLayout."""
     _check_kind(kind)
     if grid.n_joints != 2:
-        raise ValueError(f'an OccupancyGrid holds 2 joints, this grid has {grid.n_joints}')
+        raise ValueError(f'an OccupancyGrid holds 2 joints, this grid has {grid.n_joints}: '
+                         'lay out its planar_slice')
     layer = np.asarray(layer)
     if layer.shape != grid.shape:
         raise ValueError(f'layer of shape {layer.shape} does not match the grid {grid.shape}')

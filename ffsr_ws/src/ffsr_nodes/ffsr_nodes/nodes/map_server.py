@@ -6,10 +6,13 @@ Map server: the coupling, obstruction and hybrid joint-space maps of the current
 Subscribes to /ffsr/obstacles (latched) and builds the maps (ffsr_core.build_maps) for
 the robot, grid and map options its parameters give (defaults: the scenario's), in a
 worker thread, so parameter services and subscriptions keep answering while it builds.
-Publishes, latched and with one header: the layers as built in ffsr_msgs/CSpaceLayers
-(/ffsr/map/layers: float32, what the planner plans on), each layer as a quantised
-nav_msgs/OccupancyGrid for RViz and tools (/ffsr/map/{coupling,obstruction,hybrid};
-ffsr_core.cspace.occupancy's layout), and then ffsr_msgs/MapInfo (/ffsr/map/info) with
+Any number of joints. Publishes, latched and with one header: the layers as built in
+ffsr_msgs/CSpaceLayers (/ffsr/map/layers: float32, n-D, what the planner plans on), each
+layer as a quantised nav_msgs/OccupancyGrid for RViz and tools
+(/ffsr/map/{coupling,obstruction,hybrid}; ffsr_core.cspace.occupancy's layout: for more
+than two joints the joints-1-2 slice through the cells of joints 3..n that hold the
+scenario's start configuration, MapInfo.slice_joints), and then ffsr_msgs/MapInfo
+(/ffsr/map/info) with
 the map_id (1, 2, ... per run) and the run's session_id (header.frame_id
 ``joint_space``, a stable frame for RViz).
 
@@ -27,9 +30,9 @@ from dataclasses import replace
 import threading
 import uuid
 
-from ffsr_core import build_maps, load_robot, PolygonError
+from ffsr_core import build_maps, load_robot, PolygonError, slice_cut
 from ffsr_core.coupling import FACTORS, SCALARS
-from ffsr_core.cspace import BASE_MODES, LINK_GEOMETRIES
+from ffsr_core.cspace import BASE_MODES, LINK_GEOMETRIES, samples_per_axis
 from ffsr_msgs.msg import CSpaceLayers, MapInfo, ObstacleArray
 from ffsr_nodes import qos
 from ffsr_nodes.conversions import (CSPACE_FRAME, cspace_layers_msg, map_info_msg, MessageError,
@@ -39,8 +42,9 @@ from nav_msgs.msg import OccupancyGrid
 from rclpy.node import Node
 from std_msgs.msg import Header
 
-# ffsr_core.cspace.obstruction_map policies for two joints (OccupancyGrid layers).
-SAMPLE_POLICIES = ('1', '4', '9', 'conservative')
+# ffsr_core.cspace.obstruction_map policies: k^n samples for n joints (1, 4, 9 for two, 1, 8,
+# 27 for three; map_scenario checks the count against the robot) or conservative.
+SAMPLE_POLICIES = ('1', '4', '8', '9', '27', 'conservative')
 
 
 PARAMS = [
@@ -91,9 +95,7 @@ def map_scenario(scenario, values: dict):
         samples_per_cell=samples_policy(values['samples_per_cell']),
         link_geometry=values['link_geometry'], coupling_weight=values['coupling_weight'],
         clearance_weight=values['clearance_weight'], clearance_range=values['clearance_range'])
-    if scenario.robot.n_joints != 2:
-        raise ValueError(f'robot {values["robot"]} has {scenario.robot.n_joints} joints; '
-                         'OccupancyGrid layers hold 2')
+    samples_per_axis(scenario.maps.samples_per_cell, scenario.robot.n_joints)
     scenario.reference_configuration()
     return scenario
 
@@ -176,6 +178,7 @@ class MapServer(Node):
             scenario = map_scenario(self.params.scenario(values['scenario']), values)
             previous = self.maps
             maps = build_maps(scenario, polygons, previous=previous)
+            cut = slice_cut(maps.grid, scenario.reference_configuration())
             reused = previous is not None and maps.coupling_raw is previous.coupling_raw
             self.maps = maps
         except (ValueError, OSError, ConfigError) as err:
@@ -188,16 +191,19 @@ class MapServer(Node):
         header = Header(stamp=self.get_clock().now().to_msg(), frame_id=CSPACE_FRAME)
         self.cspace_publisher.publish(cspace_layers_msg(maps, self.map_id, self.session_id,
                                                         header))
-        for kind, msg in occupancy_grid_msgs(maps, header).items():
+        for kind, msg in occupancy_grid_msgs(maps, header, cut).items():
             self.layer_publishers[kind].publish(msg)
-        info = map_info_msg(maps, self.map_id, self.session_id, self.params['robot'], header)
+        info = map_info_msg(maps, self.map_id, self.session_id, self.params['robot'], header,
+                            cut)
         self.info_publisher.publish(info)
         t = maps.timings
         grid = maps.grid
+        sliced = (f' (OccupancyGrid layers: joints 1-2 at joints 3..{grid.n_joints} = '
+                  f'{[round(float(v), 4) for v in cut]} rad)' if len(cut) else '')
         self.get_logger().info(
             f'maps #{self.map_id} ({reason}): session {self.session_id}, '
-            f'{grid.shape[0]}x{grid.shape[1]} cells of '
-            f'{grid.resolution[0]:.4f}x{grid.resolution[1]:.4f} rad, robot '
+            f'{"x".join(map(str, grid.shape))} cells of '
+            f'{"x".join(f"{r:.4f}" for r in grid.resolution)} rad{sliced}, robot '
             f'{info.robot}, {len(polygons)} obstacles, {info.obstructed_cells} obstructed cells '
             f'({100.0 * info.obstructed_cells / grid.size:.1f} %), {maps.options.factor}/'
             f'{maps.options.scalar}, base {maps.options.base_mode}; built in {t["total"]:.3f} s '
