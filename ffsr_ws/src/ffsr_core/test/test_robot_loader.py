@@ -23,10 +23,27 @@ VALID = {
 
 
 def test_presets_are_listed_and_load():
-    assert list_presets() == ['ffsr_default', 'spart_2dof']
+    assert list_presets() == ['ffsr_3link', 'ffsr_default', 'spart_2dof']
     for name in list_presets():
         model = load_robot(name)
-        assert model.name == name and model.n_joints == 2
+        assert model.name == name and model.n_joints == (3 if name == 'ffsr_3link' else 2)
+
+
+def test_the_three_link_preset_spreads_the_default_arm_over_three_joints():
+    """Same base, reach and arm mass as ffsr_default; uniform bars; the 3-D grid of the issue."""
+    three, two = load_robot('ffsr_3link'), load_robot('ffsr_default')
+    assert three.base == two.base
+    assert sum(link.length for link in three.links) == pytest.approx(three.reach) \
+        == pytest.approx(two.reach)
+    assert sum(link.mass for link in three.links) == pytest.approx(
+        sum(link.mass for link in two.links), rel=1e-15)
+    for link in three.links:
+        assert link.com == link.length / 2
+        assert link.inertia == pytest.approx(link.mass * (link.length**2 + link.width**2) / 12,
+                                             rel=1e-15)
+    np.testing.assert_allclose(three.joint_limits, [[0.0, math.pi], [0.0, 2 * math.pi],
+                                                    [0.0, 2 * math.pi]])
+    assert list(three.periodic) == [False, True, True]
 
 
 def test_spart_preset_is_the_public_parameter_set():
@@ -136,7 +153,7 @@ def test_not_a_mapping():
 
 def test_unknown_preset_lists_the_known_ones():
     with pytest.raises(RobotConfigError,
-                       match="unknown robot preset 'spart'.*ffsr_default, spart_2dof"):
+                       match="unknown robot preset 'spart'.*ffsr_3link, ffsr_default, spart_2dof"):
         load_robot('spart')
 
 

@@ -178,3 +178,34 @@ def test_a_three_joint_scenario_defaults_to_27_samples(three_joint_config):
     data['maps']['samples_per_cell'] = 9
     with pytest.raises(ScenarioError, match=r'maps.*\[1, 8, 27\]'):
         load_scenario(data)
+
+
+def test_the_three_link_scenario_holds_what_its_comments_claim():
+    """
+    three_link.yaml: ffsr_3link on 63 x 126 x 126 cells; A1, A2, B1, B2 free, with clearance.
+
+    Both straight joint-space lines A1-B1 and A2-B2 cross obstructed cells (checked on dense
+    samples, independently of the planners' segment test); B's branches 1 and 2 stay in the
+    joint ranges for final base attitudes up to 0.25 rad.
+    """
+    from ffsr_core import planning_problem
+    from ffsr_core.planning.interface import endpoint_branches
+    scenario = load_scenario('three_link')
+    assert scenario.robot.name == 'ffsr_3link' and scenario.grid.shape == (63, 126, 126)
+    assert scenario.maps.samples_per_cell == 'conservative'
+    problem = planning_problem(scenario)
+    grid, obstructed = problem.grid, problem.maps.obstructed
+    starts = endpoint_branches(problem, scenario.start, 'start')
+    goals = endpoint_branches(problem, scenario.goal, 'goal')
+    assert {1, 2} <= set(starts) and {1, 2} <= set(goals)
+    clearance = problem.maps.clearance
+    for b in (1, 2):
+        assert clearance[tuple(grid.index_of(starts[b]))] >= 0.13
+        assert clearance[tuple(grid.index_of(goals[b]))] >= 0.4
+        step = grid.wrap(goals[b]) - grid.wrap(starts[b])
+        step = np.where(grid.periodic, (step + np.pi) % (2 * np.pi) - np.pi, step)
+        line = starts[b] + np.linspace(0.0, 1.0, 2001)[:, None] * step
+        hit = obstructed[tuple(grid.index_of(grid.wrap(line)).T)]
+        assert 0.1 < hit.mean() < 0.9, (b, hit.mean())
+    for theta in (0.1, 0.2, 0.25):
+        assert {1, 2} <= set(endpoint_branches(problem, scenario.goal, 'goal', theta=theta))
