@@ -29,15 +29,18 @@ import numpy as np
 DEFAULT_RESOLUTION = 0.01
 PAPER_RANGES = np.array([[0.0, np.pi], [0.0, FULL_TURN]])
 PAPER_PERIODIC = (False, True)
-# Refuse grids above this many cells (the paper's grid has ~2e5): at BYTES_PER_CELL that
-# is ~13 GB, already more than the machines this suite targets should spend on maps.
+# Refuse grids above this many cells (the paper's grid has ~2e5): at memory_per_cell that
+# is ~60 GB, already more than the machines this suite targets should spend on maps.
 DEFAULT_MAX_CELLS = 50_000_000
-# Memory the suite needs per cell, as an estimate before allocating: the map layers
-# (coupling_raw, coupling, clearance, hybrid: 4 x float64; obstructed: bool), cell-centre
-# and kinematics temporaries of the obstruction map (~10 x float64), the periodic tiling
-# of the clearance transform (3 x (float64 + n x int32 indices)) and a planner graph over
-# the cells (8 neighbours x (int64 index + float64 cost)).
-BYTES_PER_CELL = 4 * 8 + 1 + 10 * 8 + 3 * (8 + 2 * 4) + 8 * 16
+# Peak memory per cell of the maps and every planner's per-maps caches in one process
+# (what the planner node holds), measured by ffsr_ws/bench/bench_three_link.py: the peak
+# above the memory before the maps, per cell, was 1,104 B on the paper grid (2 joints,
+# 197,192 cells) and 1,169 B for three_link (3 joints, 1.0 M cells); about 10 % added. The
+# planners store no graph (planning.dijkstra makes edges on the fly); what grows with the
+# cells is the attitude stack's layers, the potential fields' clearance and gradient
+# layers per attitude layer (n + 1 float64 each) and the searches kept per start (cost,
+# predecessor, attitude per cell), with their temporaries while they are built.
+BYTES_PER_CELL_MEASURED = {2: 1200, 3: 1300}
 # Fraction of the currently available memory a grid may claim.
 MEMORY_FRACTION = 0.5
 
@@ -65,6 +68,19 @@ def available_memory() -> int | None:
         return None
 
 
+def memory_per_cell(n_joints: int) -> int:
+    """
+    Return the size guard's memory estimate per cell (bytes) for a grid of ``n_joints``.
+
+    Measured for 2 and 3 joints (BYTES_PER_CELL_MEASURED); one joint is costed as two, more
+    than three grow by the measured step from 2 to 3 joints per further joint.
+    """
+    two, three = BYTES_PER_CELL_MEASURED[2], BYTES_PER_CELL_MEASURED[3]
+    if n_joints <= 3:
+        return BYTES_PER_CELL_MEASURED[max(2, n_joints)]
+    return three + (n_joints - 3) * (three - two)
+
+
 def _per_joint(value, n: int, name: str) -> np.ndarray:
     """``value`` as a float array of length n (a scalar is repeated)."""
     try:
@@ -86,7 +102,8 @@ class JointGrid:
     and joint 2 over [0, 2 pi), joint 2 periodic); resolution: requested cell size in rad
     (a scalar or one per joint); periodic: (n,) bool, full-turn joints whose ends join
     (None: none, or the paper's with its ranges).
-    max_cells, bytes_per_cell: the size guard (see ``check_size``); raised only when you
+    max_cells, bytes_per_cell: the size guard (see ``check_size``; bytes_per_cell None: the
+    memory_per_cell of n joints); raised only when you
     know the machine can take it.
 
     Raises GridError for non-finite or non-positive resolutions, lower >= upper, a
@@ -97,7 +114,7 @@ class JointGrid:
     __slots__ = ('lower', 'upper', 'resolution', 'periodic', 'shape')
 
     def __init__(self, lower=None, upper=None, resolution=DEFAULT_RESOLUTION, periodic=None, *,
-                 max_cells: int = DEFAULT_MAX_CELLS, bytes_per_cell: int = BYTES_PER_CELL):
+                 max_cells: int = DEFAULT_MAX_CELLS, bytes_per_cell: int | None = None):
         if lower is None and upper is None:  # the paper's joint ranges
             lower, upper = PAPER_RANGES[:, 0], PAPER_RANGES[:, 1]
             periodic = PAPER_PERIODIC if periodic is None else periodic
@@ -249,7 +266,7 @@ class JointGrid:
 
 
 def check_size(log_cells: float, resolution: np.ndarray, max_cells: int = DEFAULT_MAX_CELLS,
-               bytes_per_cell: int = BYTES_PER_CELL) -> None:
+               bytes_per_cell: int | None = None) -> None:
     """
     Raise GridError when a grid of exp(``log_cells``) cells is too large.
 
@@ -258,6 +275,8 @@ def check_size(log_cells: float, resolution: np.ndarray, max_cells: int = DEFAUL
 
     The message names a resolution (rad, ``resolution`` scaled uniformly) that fits.
     """
+    if bytes_per_cell is None:
+        bytes_per_cell = memory_per_cell(len(resolution))
     limit = float(max_cells)
     reason = f'more than max_cells = {max_cells:.3g}'
     memory = available_memory()
