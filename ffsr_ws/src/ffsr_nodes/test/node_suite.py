@@ -314,20 +314,20 @@ def assert_measured_matches_prediction(measured: BaseDisturbance, msg: JointTraj
                                                      abs=FINAL_TOLERANCE)
 
 
-def collides_densely(msg: JointTrajectory, polygons, base_pose,
-                     max_step: float = 0.002) -> bool:
+def collides_densely(msg: JointTrajectory, polygons, base_pose, max_step: float = 0.002,
+                     model=ROBOT) -> bool:
     """
     Whether the robot touches any polygon anywhere along the trajectory.
 
     Joints linear between points, sampled so that no joint moves more than max_step rad between
     samples; with the base where the free-floating motion from ``base_pose`` (3,) actually takes
-    it.
+    it, executing ``model``.
     """
-    times, positions, _ = trajectory_samples(msg, ROBOT.n_joints)
+    times, positions, _ = trajectory_samples(msg, model.n_joints)
     speed = np.max(np.abs(np.diff(positions, axis=0)) / np.diff(times)[:, None])
     dense = np.union1d(times, np.arange(0.0, times[-1], max_step / max(speed, 1e-12)))
-    motion = integrate_base_motion(ROBOT, (times, positions), base_pose, times=dense)
-    return bool(robot_collides(ROBOT, motion.joint_positions, motion.base_poses, polygons).any())
+    motion = integrate_base_motion(model, (times, positions), base_pose, times=dense)
+    return bool(robot_collides(model, motion.joint_positions, motion.base_poses, polygons).any())
 
 
 class Suite:

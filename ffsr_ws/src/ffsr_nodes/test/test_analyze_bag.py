@@ -273,3 +273,39 @@ def test_periodic_paths_break_at_the_seam():
     line = analyze_bag.figures.periodic_segments(path, lower, upper, (False, True))
     assert np.isnan(line[2]).all() and len(line) == 5
     np.testing.assert_allclose(line[3], [1.2, 6.4 - 2 * math.pi])
+
+
+def test_a_three_joint_recording_draws_its_maps_as_the_published_slice(tmp_path):
+    """
+    Maps of three joints come from the CSpaceLayers (exact), their figures from the slice.
+
+    The slice MapInfo.slice_joints names (joints 1-2 at the start configuration's joint-3 cell);
+    without CSpaceLayers there are no map figures (the OccupancyGrids hold only that slice).
+    """
+    from ffsr_core import slice_cut
+    from ffsr_nodes.tools import figures
+    scenario = load_scenario('three_link').with_grid(resolution=0.2)
+    maps = build_maps(scenario)
+    cut = slice_cut(maps.grid, scenario.reference_configuration())
+    header = Header(stamp=stamp(START), frame_id=conversions.CSPACE_FRAME)
+    info = conversions.map_info_msg(maps, 1, 'a1b2c3d4e5f6', 'ffsr_3link', header, cut)
+    cspace = conversions.cspace_layers_msg(maps, 1, 'a1b2c3d4e5f6', header)
+    plan, _ = plan_messages('plan-1', 'shortest', (1, 1), (2.4, 0.2, 0.2), (0.6, 0.8, 1.3),
+                            PathMetrics(), 0.1)
+    rec = analyze_bag.Recording(map_info=info, cspace=cspace, plans=[plan])
+    got = analyze_bag.recorded_maps(rec)
+    assert got.grid == maps.grid and got.grid.n_joints == 3
+    np.testing.assert_array_equal(got.obstructed, maps.obstructed)
+    written = analyze_bag.make_figures(rec, tmp_path)
+    assert {p.name for p in written} >= {'obstruction_map.png', 'hybrid_map_paths.png',
+                                         'joint_angles.png', 'workspace.png'}
+    assert all(p.stat().st_size > 0 for p in written)
+    k = int((cut[0] - maps.grid.lower[2]) // maps.grid.resolution[2])
+    layer = figures.Layer(maps.obstructed[:, :, k], maps.grid.lower[:2], maps.grid.upper[:2],
+                          tuple(cut))
+    assert f'joint 3 = {cut[0]:.2f} rad' in layer.note
+    grids = conversions.occupancy_grid_msgs(maps, header, cut)
+    sliced = analyze_bag.Recording(map_info=info, layers=grids, plans=[plan])
+    assert analyze_bag.recorded_maps(sliced) is None
+    assert [p.name for p in analyze_bag.make_figures(sliced, tmp_path)] == [
+        'joint_angles.png', 'base_motion.png']

@@ -132,7 +132,7 @@ class Planner(Node):
         self.ready = (info, scenario, maps)
         grid = maps.grid
         self.get_logger().info(
-            f'maps #{info.map_id}: session {info.session_id}, {grid.shape[0]}x{grid.shape[1]} '
+            f'maps #{info.map_id}: session {info.session_id}, {"x".join(map(str, grid.shape))} '
             f'cells, robot {info.robot}, '
             f'{len(maps.polygons)} obstacles, {info.obstructed_cells} obstructed cells'
             + ('' if was_ready else '; ready to plan'))

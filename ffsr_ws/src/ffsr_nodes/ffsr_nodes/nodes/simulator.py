@@ -34,7 +34,8 @@ arrives.
 The robot it executes is the one the maps were built for: MapInfo.robot (/ffsr/map/info,
 latched), loaded when a MapInfo names another robot than the one it has (its URDF is
 republished); the ``robot`` parameter only serves until the first MapInfo arrives, and
-a disagreement is logged as a warning. An execution under way keeps its robot.
+a disagreement is logged as a warning; any number of joints (a robot of another joint count
+idles at MapInfo.reference_q until a trajectory comes). An execution under way keeps its robot.
 """
 
 from __future__ import annotations
@@ -173,10 +174,6 @@ class Simulator(Node):
             self.get_logger().error(f'maps #{msg.map_id} name robot {msg.robot!r}, which '
                                     f'cannot be loaded ({err}); still executing {self.robot}')
             return
-        if model.n_joints != self.model.n_joints:
-            self.get_logger().error(f'maps #{msg.map_id} name robot {msg.robot} of '
-                                    f'{model.n_joints} joints; still executing {self.robot}')
-            return
         line = (f'executing robot {msg.robot} from now on, the robot of maps #{msg.map_id} '
                 f'(session {msg.session_id}; the robot parameter says {self.params["robot"]})')
         # (rclpy refuses one call site logging at two severities.)
@@ -185,6 +182,10 @@ class Simulator(Node):
         else:
             self.get_logger().info(line)
         with self.lock:
+            if model.n_joints != len(self.q):
+                # Another joint count: idle at the maps' start configuration.
+                self.q = np.array(msg.reference_q, dtype=float) \
+                    if len(msg.reference_q) == model.n_joints else model.joint_limits.mean(axis=1)
             self.model, self.robot = model, msg.robot
         self.description_publisher.publish(String(data=robot_urdf(model)))
 

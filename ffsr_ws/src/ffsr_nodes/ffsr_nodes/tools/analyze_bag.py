@@ -31,17 +31,18 @@ import math
 from pathlib import Path
 import sys
 
-from ffsr_core import attitude_change_along_path, load_robot, PlanStatus
+from ffsr_core import attitude_change_along_path, load_robot, planar_slice, PlanStatus
 from ffsr_core.report import (END_COLUMNS, GLOSSARY, glossary, markdown_table, METRIC_COLUMNS,
                               METRIC_KEYS, metric_values, text_table, write_table_csv, yes_no)
 from ffsr_nodes import bag_io, qos
-from ffsr_nodes.conversions import joint_names, maps_from_grids, to_seconds
+from ffsr_nodes.conversions import joint_names, maps_from_grids, maps_from_msgs, to_seconds
 from ffsr_nodes.tools import figures
 import numpy as np
 from rosbags.highlevel import AnyReaderError
 
 REQUEST_RECEIVED, RESPONSE_SENT = 1, 2  # service_msgs/ServiceEventInfo.event_type
-JOINTS = 2         # the maps (OccupancyGrid layers) and the figures are of two-joint arms
+# Joints of a recording without map info (its plans' joint names say, else two).
+DEFAULT_JOINTS = 2
 PLAN_EVENTS = qos.PLAN_PATH + '/_service_event'
 NAME_COLUMNS = (('label', 'plan', '{}'), ('status', 'status', '{}'))
 # The simulator's measurement of each executed plan (its final BaseDisturbance), after
@@ -100,6 +101,7 @@ class Recording:
     """What the analysis takes from a bag, each list in bag (receive) order."""
 
     layers: dict = field(default_factory=dict)         # kind -> latest OccupancyGrid
+    cspace: object = None                               # latest CSpaceLayers (n-D, exact)
     map_info: object = None                             # latest MapInfo
     plans: list = field(default_factory=list)          # Plan, first of each plan_id
     calls: list = field(default_factory=list)          # PlanPath responses (retries: the last)
@@ -123,8 +125,8 @@ def read_recording(bag: Path) -> Recording:
     """Return the messages of ``bag`` the analysis uses."""
     rec = Recording()
     layer_kinds = {topic: kind for kind, topic in qos.MAP_LAYERS.items()}
-    wanted = set(layer_kinds) | {qos.MAP_INFO, qos.PLAN, PLAN_EVENTS, qos.BASE_DISTURBANCE,
-                                 qos.JOINT_STATES, qos.BASE_ODOM}
+    wanted = set(layer_kinds) | {qos.MAP_INFO, qos.MAP_CSPACE, qos.PLAN, PLAN_EVENTS,
+                                 qos.BASE_DISTURBANCE, qos.JOINT_STATES, qos.BASE_ODOM}
     requests, answered = {}, []   # (client, sequence number) -> request; (request, response)
     with bag_io.open_reader(bag) as reader:
         connections = [c for c in reader.connections if c.topic in wanted]
@@ -135,6 +137,8 @@ def read_recording(bag: Path) -> Recording:
                 rec.layers[layer_kinds[topic]] = msg
             elif topic == qos.MAP_INFO:
                 rec.map_info = msg
+            elif topic == qos.MAP_CSPACE:
+                rec.cspace = msg
             elif topic == qos.PLAN:
                 if all(p.plan_id != msg.plan_id for p in rec.plans):
                     rec.plans.append(msg)
@@ -282,26 +286,57 @@ def plan_runs(rec: Recording, n: int, robot=None) -> list[figures.Run]:
     return runs
 
 
+def recorded_maps(rec: Recording):
+    """
+    Return the recorded maps (ffsr_core CSpaceMaps), or None without a complete map.
+
+    The CSpaceLayers as built (any number of joints) when the bag holds those of the last
+    MapInfo, else the OccupancyGrid layers of a 2-joint map (quantised: for figures only).
+    """
+    info, cspace = rec.map_info, rec.cspace
+    if info is None:
+        return None
+    if cspace is not None and (cspace.session_id, cspace.map_id) == (info.session_id,
+                                                                     info.map_id):
+        return maps_from_msgs(info, cspace)
+    if len(info.resolution) == 2 and set(rec.layers) == set(qos.MAP_LAYERS):
+        return maps_from_grids(info, rec.layers)
+    return None
+
+
+def recorded_joints(rec: Recording) -> int:
+    """Return the joint count of the recording: its map info's, else its plans', else 2."""
+    if rec.map_info is not None:
+        return len(rec.map_info.resolution)
+    return next((len(p.trajectory.joint_names) for p in rec.plans), DEFAULT_JOINTS)
+
+
 def make_figures(rec: Recording, out: Path) -> list[Path]:
     """
     Every figure the recording allows.
 
-    The map and robot figures need the map layers and map info (skipped with a warning without
-    them).
+    The map and robot figures need the map info and layers (skipped with a warning without
+    them). Maps of more than two joints are drawn as MapInfo.slice_joints says the
+    OccupancyGrid layers are cut (joints 1-2 through the start configuration's cell), with the
+    paths projected onto joints 1-2.
     """
-    if rec.map_info is None or set(rec.layers) != set(qos.MAP_LAYERS):
-        print(f'analyze_bag: no complete map ({", ".join(qos.MAP_LAYERS.values())}, '
-              f'{qos.MAP_INFO}) in the bag: no map or robot figures', file=sys.stderr)
-        runs = plan_runs(rec, JOINTS)
+    maps = recorded_maps(rec)
+    if maps is None:
+        print(f'analyze_bag: no complete map ({qos.MAP_INFO} with {qos.MAP_CSPACE} or, for 2 '
+              f'joints, {", ".join(qos.MAP_LAYERS.values())}) in the bag: no map or robot '
+              'figures', file=sys.stderr)
+        runs = plan_runs(rec, recorded_joints(rec))
         return [figures.joint_figure(runs, out / 'joint_angles.png'),
                 figures.base_figure(runs, out / 'base_motion.png')]
     robot = load_robot(rec.map_info.robot)
-    runs = plan_runs(rec, JOINTS, robot)
-    maps = maps_from_grids(rec.map_info, rec.layers)
     grid = maps.grid
+    runs = plan_runs(rec, grid.n_joints, robot)
+    # (A bag of a map server before MapInfo.slice_joints holds 2-joint maps, never cut.)
+    cut = tuple(getattr(rec.map_info, 'slice_joints', ()))
 
     def layer(values):
-        return figures.Layer(values, grid.lower, grid.upper)
+        plane, plane_grid = planar_slice(values, grid, cut)
+        return figures.Layer(plane, plane_grid.lower, plane_grid.upper, cut)
     obstacles = [np.asarray(p.vertices) for p in maps.polygons]
     ends = figures.branch_endpoints(runs)
     return [

@@ -29,7 +29,6 @@ from matplotlib.ticker import MaxNLocator
 import numpy as np
 
 DPI = 120
-JOINT_AXES = ('joint 1 (rad)', 'joint 2 (rad)')
 SNAPSHOTS = 6          # robot drawings per path
 SNAPSHOT_COLUMNS = 5
 LEGEND_ROW = 0.32      # inches of legend strip per row of entries
@@ -60,17 +59,34 @@ SCALAR_WORDS = {
 BRANCH_LABEL = re.compile(r'(A\d+)->(B\d+)$')
 
 
+def joint_axis(k: int) -> str:
+    """Return the axis label of joint k + 1 (rad)."""
+    return f'joint {k + 1} (rad)'
+
+
 @dataclass(frozen=True)
 class Layer:
     """
     One map layer: values and the joint ranges lower, upper (2,) rad it covers.
 
-    Values: (cells along joint 1, cells along joint 2).
+    Values: (cells along joint 1, cells along joint 2): a map of two joints, or the joints-1-2
+    slice of one of more (ffsr_core.planar_slice), which ``cut`` names: the angles (n - 2,) rad
+    of joints 3..n it goes through (the map's titles say so; paths and end points are drawn
+    projected onto joints 1 and 2).
     """
 
     values: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
+    cut: tuple[float, ...] = ()
+
+    @property
+    def note(self) -> str:
+        """Return what the title adds for a slice ('' for a map of two joints)."""
+        if not self.cut:
+            return ''
+        at = ', '.join(f'joint {k + 3} = {v:.2f} rad' for k, v in enumerate(self.cut))
+        return f'\nslice at {at} (start cell); paths projected'
 
     @property
     def extent(self) -> tuple[float, float, float, float]:
@@ -99,8 +115,8 @@ class Run:
     """
     One plan: its label, the planned joint path and what the simulator measured.
 
-    The planned joint path is (K, 2) rad; if the simulator executed it, what it measured at
-    trajectory times t (M,) s: joint angles q (M, 2) rad and base pose (M, 3) (x0, y0 m, theta0
+    The planned joint path is (K, n) rad; if the simulator executed it, what it measured at
+    trajectory times t (M,) s: joint angles q (M, n) rad and base pose (M, 3) (x0, y0 m, theta0
     rad).
 
     The label ends with the plan's inverse-kinematics pairing ``A<i>->B<j>``
@@ -167,13 +183,13 @@ def _rows(entries: int, columns: int) -> int:
     return -(-max(entries, 1) // columns)
 
 
-def _map_axes(title: str, legend_entries: int = 0, columns: int = 3):
-    """(figure, sub-figure, axes, legend strip or None) of a joint-space map."""
+def _map_axes(title: str, layer: Layer, legend_entries: int = 0, columns: int = 3):
+    """(figure, sub-figure, axes, legend strip or None) of a joint-space map of ``layer``."""
     fig, body, strip = _figure(7.5, 6.0, _rows(legend_entries, columns) if legend_entries else 0)
     ax = body.add_subplot()
-    ax.set_xlabel(JOINT_AXES[0])
-    ax.set_ylabel(JOINT_AXES[1])
-    ax.set_title(title)
+    ax.set_xlabel(joint_axis(0))
+    ax.set_ylabel(joint_axis(1))
+    ax.set_title(title + layer.note)
     return fig, body, ax, strip
 
 
@@ -181,7 +197,7 @@ def branch_endpoints(runs: list[Run]) -> dict[str, np.ndarray]:
     """
     Return the named start and goal configurations of the runs.
 
-    {'A1': q (2,) rad, 'B1': ..., 'A2': ...} from each run's path ends and label (first run of a
+    {'A1': q (n,) rad, 'B1': ..., 'A2': ...} from each run's path ends and label (first run of a
     name wins).
     """
     ends = {}
@@ -194,9 +210,9 @@ def branch_endpoints(runs: list[Run]) -> dict[str, np.ndarray]:
 
 
 def _mark_endpoints(ax, layer: Layer, endpoints: dict | None) -> None:
-    """Draw a labelled white dot at each named start (A<i>) and goal (B<j>) configuration."""
+    """Draw a labelled white dot at each named start (A<i>) and goal (B<j>): joints 1, 2."""
     for name, q in (endpoints or {}).items():
-        x, y = layer.wrap(q)
+        x, y = layer.wrap(np.asarray(q)[:2])
         ax.plot(x, y, 'o', color='w', mec='k', ms=7, zorder=5)
         ax.annotate(name, (x, y), xytext=(6, 6), textcoords='offset points', fontsize=10,
                     fontweight='bold', zorder=6,
@@ -229,7 +245,7 @@ def coupling_figure(layer: Layer, out: Path,
     (:func:`branch_endpoints`).
     """
     words, units = coupling_words(factor)
-    fig, body, ax, _ = _map_axes(f'Coupling map: {words}')
+    fig, body, ax, _ = _map_axes(f'Coupling map: {words}', layer)
     values = np.ma.masked_invalid(layer.values)
     low, high = float(values.min()), float(values.max())
     image = ax.imshow(values.T, origin='lower', extent=layer.extent, aspect='auto',
@@ -263,7 +279,7 @@ def obstruction_figure(layer: Layer, out: Path, endpoints: dict | None = None) -
 
     (:func:`branch_endpoints`).
     """
-    fig, _, ax, _ = _map_axes('Obstruction map (C-obstacles in joint space)')
+    fig, _, ax, _ = _map_axes('Obstruction map (C-obstacles in joint space)', layer)
     ax.imshow(layer.values.T.astype(int), origin='lower', extent=layer.extent, aspect='auto',
               cmap=ListedColormap(['white', 'dimgray']), vmin=0, vmax=1,
               interpolation='nearest')
@@ -294,9 +310,10 @@ def hybrid_figure(layer: Layer, runs: list[Run], periodic, out: Path) -> Path:
     """
     Draw the hybrid map (obstructed cells black) with every planned path over it.
 
-    Each in a style of its own, and the named start and goal configurations.
+    Each in a style of its own, and the named start and goal configurations; joints 1 and 2 of
+    paths of more joints (``periodic``: the flags of every joint).
     """
-    fig, body, ax, strip = _map_axes('Hybrid map and planned paths', len(runs))
+    fig, body, ax, strip = _map_axes('Hybrid map and planned paths', layer, len(runs))
     cmap = LinearSegmentedColormap.from_list(
         'hybrid', [(0.97, 0.97, 0.9), (0.99, 0.8, 0.45), (0.9, 0.35, 0.2)])
     values = np.ma.masked_invalid(layer.values)
@@ -306,7 +323,7 @@ def hybrid_figure(layer: Layer, runs: list[Run], periodic, out: Path) -> Path:
     body.colorbar(image, ax=ax, label='hybrid value (0 best, 1 worst; obstructed: black)')
     handles = []
     for i, run in enumerate(runs):
-        line = periodic_segments(run.path, layer.lower, layer.upper, periodic)
+        line = periodic_segments(run.path[:, :2], layer.lower, layer.upper, periodic[:2])
         handles += ax.plot(line[:, 0], line[:, 1], label=run.label, **_path_style(i, len(runs)))
     _mark_endpoints(ax, layer, branch_endpoints(runs))
     ax.set_xlim(layer.extent[:2])
@@ -555,15 +572,16 @@ def _legend(ax) -> None:
 
 
 def joint_figure(runs: list[Run], out: Path) -> Path:
-    """Measured joint angles over time (periodic joints unwrapped)."""
-    fig, axes = _time_axes(2, 'Joint angles during execution (simulator)')
+    """Measured joint angles over time (periodic joints unwrapped), one panel per joint."""
+    joints = max((run.path.shape[1] for run in runs if len(run.path)), default=2)
+    fig, axes = _time_axes(joints, 'Joint angles during execution (simulator)')
     for i, run in enumerate(runs):
         if run.executed:
             for k, ax in enumerate(axes):
                 ax.plot(run.t, np.unwrap(run.q[:, k]), color=_colour(i),
                         ls=LINE_STYLES[i % len(LINE_STYLES)], label=run.label)
     for k, ax in enumerate(axes):
-        ax.set_ylabel(JOINT_AXES[k])
+        ax.set_ylabel(joint_axis(k))
         ax.grid(alpha=0.3)
     _legend(axes[0])
     return _save(fig, out)
