@@ -377,10 +377,9 @@ class Suite:
                 f'{name} printed a traceback:\n{proc.log_text()}'
 
 
-@pytest.fixture(scope='module')
-def suite(ros_domain_id, tmp_path_factory, request):
-    """Yield the four nodes, started once for the test module."""
-    s = Suite(ros_domain_id, tmp_path_factory.mktemp('suite'))
+def started_suite(domain_id: int, log_dir, params=None):
+    """Yield a started Suite (a fixture's body): the launcher's report on failure, closed after."""
+    s = Suite(domain_id, log_dir, params)
     try:
         s.start_all()
         yield s
@@ -389,3 +388,9 @@ def suite(ros_domain_id, tmp_path_factory, request):
         raise
     finally:
         s.close()
+
+
+@pytest.fixture(scope='module')
+def suite(ros_domain_id, tmp_path_factory, request):
+    """Yield the four nodes, started once for the test module."""
+    yield from started_suite(ros_domain_id, tmp_path_factory.mktemp('suite'))

@@ -20,7 +20,7 @@ from ffsr_msgs.srv import PlanPath
 from ffsr_nodes import qos
 from ffsr_nodes.conversions import joint_names, trajectory_samples
 from node_suite import (assert_measured_matches_prediction, collides_densely, new_maps, NODES,
-                        predicted_motion, Suite, wait_until)
+                        predicted_motion, started_suite, wait_until)
 import numpy as np
 import pytest
 
@@ -34,15 +34,7 @@ PARAMS['simulator']['time_scale'] = 50.0
 @pytest.fixture(scope='module')
 def three_link_suite(ros_domain_id, tmp_path_factory):
     """Yield the four nodes on the three_link scenario."""
-    s = Suite(ros_domain_id, tmp_path_factory.mktemp('three_link'), PARAMS)
-    try:
-        s.start_all()
-        yield s
-    except BaseException:
-        print(s.launcher.report())
-        raise
-    finally:
-        s.close()
+    yield from started_suite(ros_domain_id, tmp_path_factory.mktemp('three_link'), PARAMS)
 
 
 def test_the_map_server_publishes_3d_layers_and_their_slice(three_link_suite):
