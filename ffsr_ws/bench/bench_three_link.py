@@ -7,7 +7,10 @@ Each scenario runs in a process of its own (peak memory is per process): the map
 every registered planner's per-maps caches (prepare_planners, what the planner node does
 when maps arrive), then per planner and pairing (A1->B1, A2->B2) the first query after
 the caches (a search from a start not searched before) and the median of ``--repeats``
-queries (``plan()``, goal correction and in-motion checks included). The issue's bar
+queries (``plan()``, goal correction and in-motion checks included), and likewise one
+``plan()`` over every pairing of the start's and the goal's branches (row ``every``: what
+the planner node answers to a request that names no branch; 3 x 4 pairings for three_link,
+2 x 2 for default). The issue's bar
 ("Any number of joints", #12) for three joints at 0.05 rad (63 x 126 x 126 cells): every
 query under 2 s (median) and a peak under 1.5 GB for maps and all planners in one
 process. The baseline, timed in the same run: the default scenario (2 joints, paper grid
@@ -65,6 +68,14 @@ def measure(name: str, repeats: int) -> dict:
                          'status': result.status.name,
                          'goal_error': result.metrics.goal_error if result.succeeded
                          else float('nan')})
+        def every_pairing():
+            return plan(scenario, planner, maps=problem.maps)
+        first, result = median_time(every_pairing, 1)
+        median, result = median_time(every_pairing, repeats)
+        rows.append({'pairing': 'every', 'first': first, 'median': median,
+                     'status': result.status.name,
+                     'goal_error': result.metrics.goal_error if result.succeeded
+                     else float('nan')})
         planners[planner] = rows
     return {'grid': list(scenario.grid.shape), 'cells': scenario.grid.size, 'maps_s': maps_s,
             'prepare_s': prepare_s, 'before_mb': before, 'maps_mb': maps_mb,

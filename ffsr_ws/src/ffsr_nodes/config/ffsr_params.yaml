@@ -24,7 +24,7 @@ obstacle_input:
 #     coupling_weight: 1.0
 #     clearance_weight: 0.0
 #     clearance_range: 0.5        # rad
-#     samples_per_cell: "9"       # a string: "1", "4", "9" or conservative
+#     samples_per_cell: "9"       # a string: k^n for n joints ("1", "4", "9"; "8", "27") or conservative
 #     link_geometry: rectangle
 #     base_mode: free_floating
 #     base_pose: [0.0, 0.0, 0.0]  # m, m, rad

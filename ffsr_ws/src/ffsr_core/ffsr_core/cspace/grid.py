@@ -33,14 +33,18 @@ PAPER_PERIODIC = (False, True)
 # is ~60 GB, already more than the machines this suite targets should spend on maps.
 DEFAULT_MAX_CELLS = 50_000_000
 # Peak memory per cell of the maps and every planner's per-maps caches in one process
-# (what the planner node holds), measured by ffsr_ws/bench/bench_three_link.py: the peak
-# above the memory before the maps, per cell, was 1,104 B on the paper grid (2 joints,
-# 197,192 cells) and 1,169 B for three_link (3 joints, 1.0 M cells); about 10 % added. The
-# planners store no graph (planning.dijkstra makes edges on the fly); what grows with the
-# cells is the attitude stack's layers, the potential fields' clearance and gradient
-# layers per attitude layer (n + 1 float64 each) and the searches kept per start (cost,
-# predecessor, attitude per cell), with their temporaries while they are built.
-BYTES_PER_CELL_MEASURED = {2: 1200, 3: 1300}
+# (what the planner node holds), measured by ffsr_ws/bench/bench_three_link.py after every
+# planner's queries, one branch pairing and every pairing: the peak above the memory before
+# the maps, per cell, was 1,104-1,386 B on the paper grid (2 joints, 197,192 cells) and
+# 1,169-1,313 B for three_link (3 joints, 1.0 M cells); about 10 % added to the largest.
+# The planners store no graph (planning.dijkstra makes edges on the fly); what grows with
+# the cells is the attitude stack's layers, the potential fields' clearance and gradient
+# per attitude layer the base reaches (n + 1 float64 each, kept per maps), the searches
+# kept per start (TREES_PER_MAPS; cost, predecessor, settled per cell), and temporaries.
+BYTES_PER_CELL_MEASURED = {2: 1550, 3: 1450}
+# Per joint beyond three (not measured): a float64 per cell in each of ~16 cached
+# clearance-gradient layers, the coupling field's gradient and J_bw, the search's J_bw.
+BYTES_PER_EXTRA_JOINT = 200
 # Fraction of the currently available memory a grid may claim.
 MEMORY_FRACTION = 0.5
 
@@ -72,13 +76,12 @@ def memory_per_cell(n_joints: int) -> int:
     """
     Return the size guard's memory estimate per cell (bytes) for a grid of ``n_joints``.
 
-    Measured for 2 and 3 joints (BYTES_PER_CELL_MEASURED); one joint is costed as two, more
-    than three grow by the measured step from 2 to 3 joints per further joint.
+    Measured for 2 and 3 joints (BYTES_PER_CELL_MEASURED); one joint is costed as two, each
+    joint beyond three adds BYTES_PER_EXTRA_JOINT.
     """
-    two, three = BYTES_PER_CELL_MEASURED[2], BYTES_PER_CELL_MEASURED[3]
     if n_joints <= 3:
         return BYTES_PER_CELL_MEASURED[max(2, n_joints)]
-    return three + (n_joints - 3) * (three - two)
+    return BYTES_PER_CELL_MEASURED[3] + (n_joints - 3) * BYTES_PER_EXTRA_JOINT
 
 
 def _per_joint(value, n: int, name: str) -> np.ndarray:
