@@ -35,15 +35,16 @@ DEFAULT_MAX_CELLS = 50_000_000
 # Peak memory per cell of the maps and every planner's per-maps caches in one process
 # (what the planner node holds), measured by ffsr_ws/bench/bench_three_link.py after every
 # planner's queries, one branch pairing and every pairing: the peak above the memory before
-# the maps, per cell, was 1,104-1,386 B on the paper grid (2 joints, 197,192 cells) and
-# 1,169-1,313 B for three_link (3 joints, 1.0 M cells); about 10 % added to the largest.
+# the maps, per cell, was 1,088 B on the paper grid (2 joints, 197,192 cells) and 1,011 B
+# for three_link (3 joints, 1.0 M cells); about 15 % added.
 # The planners store no graph (planning.dijkstra makes edges on the fly); what grows with
 # the cells is the attitude stack's layers, the potential fields' clearance and gradient
-# per attitude layer the base reaches (n + 1 float64 each, kept per maps), the searches
+# per attitude layer the base reaches (n + 1 float32 each, kept per maps), the searches
 # kept per start (TREES_PER_MAPS; cost, predecessor, settled per cell), and temporaries.
-BYTES_PER_CELL_MEASURED = {2: 1550, 3: 1450}
-# Per joint beyond three (not measured): a float64 per cell in each of ~16 cached
-# clearance-gradient layers, the coupling field's gradient and J_bw, the search's J_bw.
+BYTES_PER_CELL_MEASURED = {2: 1250, 3: 1150}
+# Per joint beyond three (not measured): a float32 per cell in each of ~20 cached
+# clearance-gradient layers, float64 ones in the coupling field's gradient and J_bw and in
+# the search's J_bw, and margin.
 BYTES_PER_EXTRA_JOINT = 200
 # Fraction of the currently available memory a grid may claim.
 MEMORY_FRACTION = 0.5

@@ -121,12 +121,15 @@ def clearance_field(problem: PlanningProblem, stack: AttitudeStack, k: int) -> n
     """
     (1 + n, *grid.shape) for attitude layer k of ``stack``: clearance and its gradient.
 
-    The clearance in rad, its gradient per joint (rad/rad); cached per maps and layer.
+    The clearance in rad, its gradient per joint (rad/rad); cached per maps and layer, as
+    float32: a descent meets one layer per 0.01 rad of base turn (20 of them, 610 MB in
+    float64, for three_link's 1.0 M cells and every branch pairing), and interpolate sums
+    them in float64, so the stored rounding (6e-8 relative) is all that changes.
     """
     def compute():
         clearance = stack.clearance(k)
         clearance = np.where(np.isfinite(clearance), clearance, NO_OBSTACLE_CLEARANCE)
-        return np.stack([clearance, *_gradient(problem.grid, clearance)])
+        return np.stack([clearance, *_gradient(problem.grid, clearance)]).astype(np.float32)
     return cached(problem.maps, ('clearance_field', stack.turns, int(k) if stack.turns else 0),
                   compute)
 
