@@ -4,8 +4,8 @@
 
 from ffsr_core.coupling import (coupling_factor, coupling_map, DEFAULT_CLIP, FACTORS, SCALARS,
                                 singular_value_range, singular_values)
-from ffsr_core.robot.kernels import cell_coupling_rows
 from ffsr_core.cspace.grid import JointGrid
+from ffsr_core.robot.kernels import cell_coupling_rows
 from ffsr_core.robot.loader import robot_from_dict
 import numpy as np
 import pytest

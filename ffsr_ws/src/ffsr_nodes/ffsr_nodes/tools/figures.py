@@ -611,8 +611,9 @@ def replanning_figure(robot, layer: Layer, chain: list[Run], handovers: list[flo
     """
     Draw one goal reached with replans: the original plan and every replan, as planned and done.
 
-    Left, joint space over the obstruction layer of the last maps: each plan's planned path
-    (thin) and the part of it executed (thick), a dot where the next one took over. Right,
+    Left, joint space over the obstruction layer of the last maps (joints 1-2; a slice and the
+    paths projected for more joints): each plan's planned path (thin) and the part of it
+    executed (thick), a dot where the next one took over. Right,
     the workspace with the last obstacles: the end-effector paths likewise, the robot at the
     start and where it ended. ``chain``: Runs of the plans in order (the first, then each
     replan); ``handovers``: the trajectory time (s) at which each replan took over;
@@ -625,9 +626,10 @@ def replanning_figure(robot, layer: Layer, chain: list[Run], handovers: list[flo
     joint_ax.imshow(np.asarray(layer.values, dtype=float).T, origin='lower',
                     extent=layer.extent, aspect='auto', cmap='Greys', vmin=0, vmax=1.5,
                     interpolation='nearest')
-    joint_ax.set_xlabel(JOINT_AXES[0])
-    joint_ax.set_ylabel(JOINT_AXES[1])
-    joint_ax.set_title('joint space (obstructed cells grey, last maps)')
+    joint_ax.set_xlabel(joint_axis(0))
+    joint_ax.set_ylabel(joint_axis(1))
+    joint_ax.set_title('joint space (obstructed cells grey, last maps)' + layer.note,
+                       fontsize='medium')
     _inertial_axes(work_ax, obstacles)
     work_ax.set_title('workspace: end-effector paths (last obstacles)')
     handles = []
@@ -635,19 +637,20 @@ def replanning_figure(robot, layer: Layer, chain: list[Run], handovers: list[flo
     for i, (run, end, planned_tip) in enumerate(zip(chain, ends, planned_tips)):
         colour = _colour(i)
         name = 'original plan' if i == 0 else f'replan {i}'
-        planned = periodic_segments(run.path, layer.lower, layer.upper, periodic)
+        planned = periodic_segments(run.path[:, :2], layer.lower, layer.upper, periodic[:2])
         joint_ax.plot(planned[:, 0], planned[:, 1], color=colour, lw=0.8, ls='--')
         work_ax.plot(planned_tip[:, 0], planned_tip[:, 1], color=colour, lw=0.8, ls='--')
         handles.append(Line2D([], [], color=colour, lw=2.2, label=f'{name}: {run.label}'))
         if not run.executed:
             continue
         done = run.t <= (np.inf if end is None else end + 1e-9)
-        executed = periodic_segments(run.q[done], layer.lower, layer.upper, periodic)
+        executed = periodic_segments(run.q[done][:, :2], layer.lower, layer.upper,
+                                     periodic[:2])
         joint_ax.plot(executed[:, 0], executed[:, 1], color=colour, lw=2.2)
         tip = robot.forward_kinematics(run.q, run.base).end_effector
         work_ax.plot(tip[done, 0], tip[done, 1], color=colour, lw=2.2)
         if end is not None and done.any():
-            joint_ax.plot(*layer.wrap(run.q[done][-1]), 'o', color='k', ms=5, zorder=5)
+            joint_ax.plot(*layer.wrap(run.q[done][-1][:2]), 'o', color='k', ms=5, zorder=5)
             work_ax.plot(*tip[done][-1], 'o', color='k', ms=5, zorder=5)
     first, last = chain[0], next((r for r in reversed(chain) if r.executed), None)
     if first.executed and last is not None:
