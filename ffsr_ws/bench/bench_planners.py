@@ -18,8 +18,13 @@ Benchmark: planning time of every planner on the paper grid, goal correction inc
    wait"): median under 15 ms.
 4. ffsr's exact ``shortest`` against OMPL's RRT* (ompl_rrtstar) and RRTConnect given 10 ms
    and 100 ms of solve time, A1 -> B1 planned whole (goal correction, in-motion checks):
-   joint path length and planning time, medians of ``--repeats``. Target: ours no longer
-   than theirs at their 10 ms budget.
+   joint path length and planning time, medians of ``--repeats`` (RRT* with its length
+   objective: coupling_weight 0). Target: ours no longer than theirs at their 10 ms budget.
+5. ffsr's exact ``hybrid_optimal`` against OMPL's RRT* optimising the same cost (its default
+   objective: ompl_planners._HybridObjective) given 0.1, 0.5 and 1 s, A1 -> B1 planned
+   whole: the cost J of hybrid_optimal's PathCost, Eva, peak attitude change and planning
+   time, medians of ``--repeats``; every path is free in motion (plan() checks it) and ends
+   at B.
 
     python ffsr_ws/bench/bench_planners.py [--repeats 5]
 """
@@ -152,11 +157,33 @@ def main() -> None:
     print(f"{'shortest (exact grid search)':34s} {ours:7.4f} rad  plan {ours_time:.2f} s")
     for name in ('ompl_rrtstar', 'ompl_rrtconnect'):
         for budget in (0.01, 0.1):
-            length, took, solved = length_of(name, time=budget)
+            length, took, solved = length_of(
+                name, time=budget, **({'coupling_weight': 0.0} if name == 'ompl_rrtstar' else {}))
             verdict = ('ours no longer' if ours <= length + 1e-9 else 'OMPL SHORTER') \
                 if budget == 0.01 and name == 'ompl_rrtstar' else ''
             print(f'{name + f" ({1e3 * budget:g} ms)":34s} {length:7.4f} rad  plan {took:.2f} s'
                   f'  {solved}/{args.repeats} solved  {verdict}')
+
+    print('\n5. hybrid cost J A1 -> B1 (hybrid_optimal\'s weights; medians), ffsr '
+          'hybrid_optimal against OMPL RRT* optimising it')
+    cost = HYBRID_OPTIMAL.cost_for(HYBRID_OPTIMAL.defaults)
+    problem = planning_problem(scenario)
+    print(f"{'planner':26s} {'J':>8s} {'Eva':>7s} {'peak dth0':>10s} {'plan':>7s}  solved")
+    for label, name, options in [('hybrid_optimal (exact)', 'hybrid_optimal', {})] + [
+            (f'ompl_rrtstar ({budget:g} s)', 'ompl_rrtstar', {'time': budget})
+            for budget in (0.1, 0.5, 1.0)]:
+        runs = [plan(scenario, name, start_branch=1, goal_branch=1, **options)
+                for _ in range(args.repeats)]
+        done = [r for r in runs if r.succeeded]
+        if not done:
+            print(f'{label:26s} none solved')
+            continue
+        j = np.median([cost.path_cost(problem, r.path) for r in done])
+        eva = np.median([r.metrics.eva for r in done])
+        peak = np.median([r.metrics.peak_attitude_change for r in done])
+        took = np.median([r.planning_time for r in runs])
+        print(f'{label:26s} {j:8.4f} {eva:7.4f} {peak:10.4f} {took:6.2f}s  '
+              f'{len(done)}/{args.repeats}')
 
 
 if __name__ == '__main__':

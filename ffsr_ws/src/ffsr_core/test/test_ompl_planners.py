@@ -10,8 +10,10 @@ OMPL's discrete one is not; the periodic joint's SO2 round trip is exact.
 
 from ffsr_core.cspace.collision import robot_collides
 from ffsr_core.dynamics.base_motion import integrate_base_motion
+from ffsr_core.planning.graph_search import PathCost
 from ffsr_core.planning.interface import DEFAULT_GOAL_TOLERANCE, plan, SAMPLING_PLANNERS
-from ffsr_core.planning.ompl_planners import _Space, _StraightMotion
+from ffsr_core.planning.ompl_planners import (_HybridObjective, _Space, _StraightMotion,
+                                              OptimizingOptions)
 from ffsr_core.planning.status import PlanStatus
 from ffsr_core.problem import densify
 from ffsr_core.problem.space import planning_problem
@@ -75,3 +77,44 @@ def test_a_bad_solve_time_is_an_invalid_request(scenario):
     result = plan(scenario, 'ompl_rrtconnect', time=-1.0)
     assert result.status is PlanStatus.INVALID_REQUEST
     assert 'time must be a number of seconds' in result.message
+
+
+def test_the_hybrid_objective_prices_a_motion_as_the_hybrid_cost_does(scenario):
+    """
+    _HybridObjective's motion cost against hybrid_optimal's PathCost of the same segment.
+
+    Short motions (a few cells, the ones RRT* weighs most) agree to the midpoint rules'
+    difference; the length weight alone is the joint length exactly, the seam the short way.
+    """
+    problem = planning_problem(scenario)
+    grid, space = problem.grid, _Space(problem)
+    info = ob.SpaceInformation(space.space)
+    exact = PathCost('hybrid', 1.0, 2.0)
+    objective = _HybridObjective(info, space, problem.hybrid_cost, OptimizingOptions())
+    rng = np.random.default_rng(3)
+    for a in rng.uniform(grid.lower + 0.2, grid.upper - 0.2, (30, 2)):
+        b = a + rng.uniform(-0.03, 0.03, 2)
+        got = objective.motionCost(space.state(a), space.state(b)).value()
+        want = float(exact.straight_costs(problem, a[None], b[None])[0])
+        assert got == pytest.approx(want, rel=0.05)
+    length_only = _HybridObjective(info, space, problem.hybrid_cost,
+                                   OptimizingOptions(coupling_weight=0.0))
+    a, b = [1.0, grid.upper[1] - 0.05], [1.3, grid.lower[1] + 0.05]
+    assert length_only.motionCost(space.state(a), space.state(b)).value() == pytest.approx(
+        np.hypot(0.3, 0.1), abs=1e-9)
+
+
+def test_rrtstar_comes_near_the_exact_hybrid_optimum(scenario):
+    """RRT* optimising hybrid_optimal's J (its default objective) ends within 3 % of the best."""
+    problem = planning_problem(scenario)
+    cost = PathCost('hybrid', 1.0, 2.0)
+    optimum = plan(scenario, 'hybrid_optimal', start_branch=1, goal_branch=1)
+    assert optimum.succeeded, optimum.message
+    best = cost.path_cost(problem, optimum.path)
+    result = plan(scenario, 'ompl_rrtstar', start_branch=1, goal_branch=1, time=1.0)
+    assert result.succeeded, result.message
+    assert best - 1e-9 <= cost.path_cost(problem, result.path) <= 1.03 * best
+    assert plan(scenario, 'ompl_rrtstar', coupling_weight=-1.0).status \
+        is PlanStatus.INVALID_REQUEST
+    assert plan(scenario, 'ompl_rrtconnect', coupling_weight=1.0).status \
+        is PlanStatus.INVALID_REQUEST

@@ -11,7 +11,12 @@ OMPL's parts stay apart, as OMPL means them to:
 - motion validator: the straight segment's cells are all free in that layer, by the exact
   segment-cell traversal of problem.paths (OMPL's default validator checks states a
   resolution apart, so its paths can clip obstructed cells);
-- objective: joint path length (OMPL's default), so both planners compare with ``shortest``;
+- objective: RRTConnect does not optimise; RRT* optimises hybrid_optimal's cost, J =
+  length_weight |dq| + coupling_weight * integral of the hybrid value along the path (the
+  planner's finite hybrid layer, PlanningProblem.hybrid_cost), each motion priced at
+  MOTION_SAMPLES midpoints (_HybridObjective: pure Python per motion, which OMPL calls
+  some 10^5 times a second); coupling_weight 0 is OMPL's path length. The path simplifier
+  gets the same objective, so it keeps what RRT* optimised;
 - termination: the options' solve time, cut to what the request's Termination leaves.
 
 The base turns along a path by an amount only the whole path fixes, while a tree checks each
@@ -25,6 +30,7 @@ new samples, up to TRIES times in all.
 from __future__ import annotations
 
 from dataclasses import dataclass
+import math
 
 from ffsr_core.planning.goal import nearest_turn
 from ffsr_core.planning.status import PlanningError, PlanStatus
@@ -37,6 +43,9 @@ ou.setLogLevel(ou.LogLevel.LOG_WARN)  # OMPL's info lines would fill every node'
 
 # Solutions planned (fresh samples each) until one is free at the base's real attitudes.
 TRIES = 3
+# Midpoints per motion at which _HybridObjective reads the hybrid layer: more cost more
+# time per motion (fewer RRT* iterations), fewer price long motions coarsely.
+MOTION_SAMPLES = 4
 
 
 @dataclass(frozen=True)
@@ -58,6 +67,28 @@ class SamplingOptions:
             raise ValueError(f'time must be a number of seconds in (0, 60], got {self.time!r}')
         if not isinstance(self.simplify, (bool, np.bool_)):
             raise ValueError(f'simplify must be true or false, got {self.simplify!r}')
+
+
+@dataclass(frozen=True)
+class OptimizingOptions(SamplingOptions):
+    """
+    Options of the optimising OMPL planner (RRT*): SamplingOptions and its cost's weights.
+
+    length_weight, coupling_weight: J = length_weight |dq| + coupling_weight * integral of the
+    hybrid value ds (hybrid_optimal's cost and default weights); both >= 0, not both 0.
+    """
+
+    time: float = 0.5
+    length_weight: float = 1.0
+    coupling_weight: float = 2.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        weights = (self.length_weight, self.coupling_weight)
+        if not all(isinstance(w, (int, float)) and not isinstance(w, bool) and np.isfinite(w)
+                   and w >= 0 for w in weights) or sum(weights) <= 0:
+            raise ValueError('length_weight and coupling_weight must be finite numbers >= 0, '
+                             f'not both 0; got {weights}')
 
 
 class _Space:
@@ -93,6 +124,51 @@ class _Space:
             else:
                 state[k][0] = float(value)
         return state
+
+
+class _HybridObjective(ob.OptimizationObjective):
+    """
+    OptimizingOptions' J of a straight motion (periodic joints the short way), in plain Python.
+
+    length * (length_weight + coupling_weight * mean of the hybrid value at MOTION_SAMPLES
+    midpoints): OMPL calls it for every motion it weighs, so it reads a Python list, not numpy.
+    """
+
+    def __init__(self, info, space: _Space, hybrid: np.ndarray, options: OptimizingOptions):
+        super().__init__(info)
+        grid = space.grid
+        self.values = hybrid.reshape(-1).tolist()
+        # Per joint: periodic, lower bound (rad), resolution (rad), cells, flat stride.
+        strides = np.cumprod((grid.shape[1:] + (1,))[::-1])[::-1]
+        self.axes = [(bool(grid.periodic[k]), float(grid.lower[k]), float(grid.resolution[k]),
+                      int(grid.shape[k]), int(strides[k])) for k in range(grid.n_joints)]
+        self.weights = (float(options.length_weight), float(options.coupling_weight))
+
+    def stateCost(self, state):  # noqa: N802 (OMPL's name)
+        return ob.Cost(0.0)
+
+    def motionCost(self, s1, s2):  # noqa: N802 (OMPL's name)
+        starts, deltas, squares = [], [], 0.0
+        for k, (periodic, lower, _, _, _) in enumerate(self.axes):
+            if periodic:   # SO2 values in [-pi, pi): the joint is value + lower + pi
+                a, d = s1[k].value + lower + math.pi, s2[k].value - s1[k].value
+                d = d - 2 * math.pi if d > math.pi else d + 2 * math.pi if d < -math.pi else d
+            else:
+                a, d = s1[k][0], s2[k][0] - s1[k][0]
+            starts.append(a)
+            deltas.append(d)
+            squares += d * d
+        total = 0.0
+        for m in range(MOTION_SAMPLES):
+            f, index = (m + 0.5) / MOTION_SAMPLES, 0
+            for (periodic, lower, resolution, count, stride), a, d in zip(self.axes, starts,
+                                                                          deltas):
+                i = int(math.floor((a + f * d - lower) / resolution))
+                index += stride * (i % count if periodic else min(max(i, 0), count - 1))
+            total += self.values[index]
+        length_weight, coupling_weight = self.weights
+        return ob.Cost(math.sqrt(squares)
+                       * (length_weight + coupling_weight * total / MOTION_SAMPLES))
 
 
 class _StraightMotion(ob.MotionValidator):
@@ -147,6 +223,10 @@ class SamplingPlanner:
         info.setup()
         definition = ob.ProblemDefinition(info)
         definition.setStartAndGoalStates(space.state(request.start), space.state(request.goal))
+        objective = None
+        if isinstance(request.options, OptimizingOptions):
+            objective = _HybridObjective(info, space, problem.hybrid_cost, request.options)
+            definition.setOptimizationObjective(objective)
         planner = self.make(info)
         planner.setProblemDefinition(definition)
         planner.setup()
@@ -159,7 +239,7 @@ class SamplingPlanner:
                                 f'{budget:g} s ({status.asString()})')
         solution = definition.getSolutionPath()
         if request.options.simplify:
-            og.PathSimplifier(info).simplifyMax(solution)
+            og.PathSimplifier(info, definition.getGoal(), objective).simplifyMax(solution)
         path = unwrap_periodic(grid, np.array([space.joints(solution.getState(i))
                                                for i in range(solution.getStateCount())]))
         # The ends exactly as asked (the states' round trip through SO2 costs an ulp).
@@ -168,4 +248,4 @@ class SamplingPlanner:
 
 
 OMPL_RRTCONNECT = SamplingPlanner('ompl_rrtconnect', og.RRTConnect)
-OMPL_RRTSTAR = SamplingPlanner('ompl_rrtstar', og.RRTstar, SamplingOptions(time=0.2))
+OMPL_RRTSTAR = SamplingPlanner('ompl_rrtstar', og.RRTstar, OptimizingOptions())
