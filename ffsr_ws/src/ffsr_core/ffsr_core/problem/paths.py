@@ -131,7 +131,9 @@ def interpolate(grid: JointGrid, fields: np.ndarray, q, finite: bool = False) ->
     """
     q = np.asarray(q, dtype=float)
     u = (grid_coordinates(grid, q) - 0.5).reshape(-1, grid.n_joints)
-    flat = np.ascontiguousarray(fields, dtype=float).reshape(fields.shape[0], -1)
+    flat = np.ascontiguousarray(fields).reshape(fields.shape[0], -1)
+    if flat.dtype not in (np.float32, np.float64):   # float32 layers stay so: no copy per call
+        flat = flat.astype(float)
     result = _multilinear(flat, np.asarray(grid.shape, dtype=np.int64),
                           np.asarray(grid.periodic, dtype=np.bool_), np.ascontiguousarray(u))
     return result.reshape(q.shape[:-1] + (fields.shape[0],))
