@@ -13,7 +13,8 @@ set-up such as search graphs is done before, see interface.prepare_planners). Wi
 metric (METRIC_KEYS). Metrics: evaluation.metrics.
 
 Command line: ``python -m ffsr_core.report`` or ``ffsr_compare [--scenario PATH]
-[--csv FILE] [--planners NAME ...] [--full]``.
+[--csv FILE] [--planners NAME ...] [--ompl] [--full]``; ``--ompl`` adds OMPL's planners
+(SAMPLING_PLANNERS: random, so each run differs a little) after ffsr's, side by side.
 
 The table, glossary and CSV writers (``text_table``, ``markdown_table``, ``glossary``,
 ``write_table_csv``) take rows as mappings and columns as (key, header, format)
@@ -31,7 +32,7 @@ import math
 import sys
 
 from ffsr_core.evaluation.metrics import PathMetrics
-from ffsr_core.planning.interface import plan, PLANNERS, prepare_planners
+from ffsr_core.planning.interface import plan, PLANNERS, prepare_planners, SAMPLING_PLANNERS
 from ffsr_core.problem.space import planning_problem, scenario_maps
 from ffsr_core.scenario import DEFAULT_SCENARIO, load_scenario, ScenarioError
 
@@ -265,6 +266,9 @@ def main(argv=None) -> int:
     parser.add_argument('--csv', metavar='FILE', help='also write the table as CSV')
     parser.add_argument('--planners', nargs='+', default=list(PLANNERS), metavar='NAME',
                         help='planners to compare (default: all)')
+    parser.add_argument('--ompl', action='store_true',
+                        help="add OMPL's planners (" + ', '.join(SAMPLING_PLANNERS) + ') after '
+                        "ffsr's, side by side")
     parser.add_argument('--full', action='store_true',
                         help='print every metric (about 230 columns wide); default: a table '
                              'readable at 100 columns (the CSV has every metric either way)')
@@ -274,8 +278,9 @@ def main(argv=None) -> int:
     except (ScenarioError, FileNotFoundError) as exc:
         print(f'ffsr_compare: {exc}', file=sys.stderr)
         return 2
-    rows = comparison_report(scenario, args.planners,
-                             columns=COLUMNS if args.full else NARROW_COLUMNS)
+    planners = [*args.planners, *(p for p in SAMPLING_PLANNERS if args.ompl
+                                  and p not in args.planners)]
+    rows = comparison_report(scenario, planners, columns=COLUMNS if args.full else NARROW_COLUMNS)
     if args.csv:
         write_csv(rows, args.csv)
     return 0
