@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import faulthandler
 import signal
 import sys
+import time
 from typing import Callable, Optional
 
 from ffsr_core import load_scenario
@@ -41,6 +42,8 @@ from rclpy.signals import SignalHandlerOptions
 # How long the executor waits for work before it checks for a stop signal, s: the
 # latency of Ctrl-C (the signal handler itself cannot wake rcl's wait).
 STOP_POLL = 0.1
+# How long a stopping node waits for its running callbacks, s.
+CALLBACK_GRACE = 5.0
 
 
 @dataclass(frozen=True)
@@ -258,16 +261,36 @@ class _WithoutLateSignalReports:
             self.hook(report)
 
 
+def _callbacks_ended(executor, timeout: float) -> bool:
+    """
+    Wait until no callback of ``executor`` runs, at most ``timeout`` s; whether none does.
+
+    rclpy's shutdown() skips its own wait (it tests the flag it has just set), and action
+    goals run as tasks its work tracker does not count, so a long callback (a plan, an action
+    goal) would go on into a destroyed node. Private rclpy state, read defensively: without
+    it there is nothing to wait for.
+    """
+    deadline = time.monotonic() + timeout
+    tracker = getattr(executor, '_work_tracker', None)
+    if tracker is not None and not tracker.wait(timeout):
+        return False
+    while any(task.executing() for task, _, _ in list(getattr(executor, '_tasks', ()))):
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.01)
+    return True
+
+
 def run(make_node: Callable, name: str, threads: int = 1, args=None,
         on_stop: Optional[Callable] = None) -> int:
     """
     init, construct the node, spin until SIGINT / SIGTERM, shut down; the exit code.
 
     threads > 1 spins a MultiThreadedExecutor. ``on_stop(node)`` runs after a stop
-    signal, before the executor stops (e.g. the recorder takes what is still queued).
-    Shutdown order: the executor stops and waits for running callbacks, then the node is
-    destroyed, then the context shut down, so that no callback runs on a shut-down
-    context. A ConfigError from the constructor is logged as one line (exit code 2),
+    signal, before the executor stops (e.g. the recorder takes what is still queued, the
+    planner stops a plan under way). Shutdown order: the executor stops and running
+    callbacks are waited for (at most CALLBACK_GRACE s), then the node is destroyed, then
+    the context shut down, so that no callback runs on a destroyed node. A ConfigError from the constructor is logged as one line (exit code 2),
     never a traceback; SIGINT and SIGTERM, once or repeated, exit 0; SIGUSR1 prints the
     Python stack of every thread.
     """
@@ -294,6 +317,9 @@ def run(make_node: Callable, name: str, threads: int = 1, args=None,
     finally:
         if executor is not None:
             executor.shutdown()
+            if not _callbacks_ended(executor, CALLBACK_GRACE):
+                rclpy.logging.get_logger(name).warning(
+                    f'callbacks still running {CALLBACK_GRACE:g} s after the stop; exiting')
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

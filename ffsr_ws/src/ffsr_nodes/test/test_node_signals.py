@@ -5,9 +5,9 @@ Stopping every node as ``ros2 launch`` and ``docker stop`` do, and refused start
 
 Ctrl-C in a terminal running ``ros2 launch`` sends SIGINT to every process of the
 group, and launch sends each node a second one while it shuts down; ``docker stop``
-sends SIGTERM. Either way every node (the four of the graph and the recorder, the
-simulator while it executes a trajectory) exits by itself with code 0 and prints no
-traceback. A parameter override out of its range at start-up ends the node with one
+sends SIGTERM. Either way every node (the five of the graph and the recorder, the
+simulator while it executes a trajectory, the planner while it plans) exits by itself with
+code 0 and prints no traceback. A parameter override out of its range at start-up ends the node with one
 line and exit code 2.
 """
 
@@ -16,6 +16,9 @@ import subprocess
 import sys
 import time
 
+from ffsr_msgs.action import ComputePlan
+from ffsr_msgs.msg import PlanEndpoint
+from ffsr_nodes.processes import wait_until
 from node_suite import long_trajectory, Suite
 import pytest
 
@@ -49,14 +52,27 @@ print(stops)
 @pytest.mark.parametrize('signals', [(signal.SIGINT, signal.SIGINT), (signal.SIGTERM,)],
                          ids=['sigint-twice', 'sigterm'])
 def test_every_node_exits_0_without_traceback(ros_domain_id, tmp_path, signals):
-    suite = Suite(ros_domain_id, tmp_path)
+    # The planner's scenario gives RRT* a solve time far beyond the test's patience.
+    slow = tmp_path / 'slow_rrtstar.yaml'
+    slow.write_text('extends: default\nplanners: {ompl_rrtstar: {time: 60.0}}\n')
+    suite = Suite(ros_domain_id, tmp_path, params={'planner': {'scenario': str(slow)}})
     try:
         suite.start_all()
         recorder = suite.launcher.start_executable(
             'ffsr_nodes', 'bag_recorder', params={'output': str(tmp_path / 'bag')})
         recorder.wait_for_log(r'recording /ffsr/map/info', 30)
+        suite.start('executive')
         suite.client.execute_trajectory(long_trajectory())
         suite.procs['simulator'].wait_for_log(r'executing a direct trajectory', 30)
+        # A plan under way too: RRT* runs its whole solve time (60 s) unless stopped.
+        client = suite.client.compute_plan_client
+        assert client.wait_for_server(timeout_sec=20)
+        stages = []
+        sent = client.send_goal_async(
+            ComputePlan.Goal(planner='ompl_rrtstar', start=PlanEndpoint(branch=1),
+                             goal=PlanEndpoint(branch=1)),
+            feedback_callback=lambda msg: stages.append(msg.feedback.stage))
+        assert wait_until(lambda: 'ompl_rrtstar: sampling' in stages, 30), stages
         procs = {**suite.procs, 'bag_recorder': recorder}
         for sig in signals:  # back to back, as the terminal's and launch's SIGINT
             for proc in procs.values():

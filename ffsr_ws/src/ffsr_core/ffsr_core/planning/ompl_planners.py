@@ -17,7 +17,8 @@ OMPL's parts stay apart, as OMPL means them to:
   MOTION_SAMPLES midpoints (_HybridObjective: pure Python per motion, which OMPL calls
   some 10^5 times a second); coupling_weight 0 is OMPL's path length. The path simplifier
   gets the same objective, so it keeps what RRT* optimised;
-- termination: the options' solve time, cut to what the request's Termination leaves.
+- termination: the options' solve time, cut to what the request's Termination leaves, or
+  its cancel request, whichever comes first (OMPL's planner termination condition).
 
 The base turns along a path by an amount only the whole path fixes, while a tree checks each
 edge on its own (RRTConnect grows a tree from the goal too, whose attitude is not known, and
@@ -232,7 +233,13 @@ class SamplingPlanner:
         planner.setup()
         budget = request.options.time
         remaining = request.termination.remaining()
-        status = planner.solve(budget if remaining is None else max(1e-3, min(budget, remaining)))
+        seconds = budget if remaining is None else max(1e-3, min(budget, remaining))
+        cancelled = request.termination.cancelled
+        # OMPL's own condition: the time, or a cancel request as soon as it comes (a solve
+        # runs its whole time otherwise: RRT* keeps improving until then).
+        status = planner.solve(seconds if cancelled is None else ob.plannerOrTerminationCondition(
+            ob.timedPlannerTerminationCondition(seconds),
+            ob.PlannerTerminationCondition(lambda: bool(cancelled()))))
         request.termination.check(f'{self.name}: sampling')
         if status.getStatus() != ob.PlannerStatus.EXACT_SOLUTION:
             raise PlanningError(PlanStatus.NO_VALID_PATH, f'{self.name} found no path in '

@@ -113,6 +113,9 @@ class Executive(Node):
         self.plans: dict[str, Plan] = {}
         self.mission_lock = threading.Lock()
         self.mission = None       # the goal handle under way
+        # Set when the node stops (main's on_stop): a goal under way ends at once, without
+        # waiting for answers the stopped executor no longer delivers.
+        self.stopping = threading.Event()
         maps = MutuallyExclusiveCallbackGroup()
         self.create_subscription(MapInfo, qos.MAP_INFO, self._on_map_info, qos.LATCHED,
                                  callback_group=maps)
@@ -174,8 +177,12 @@ class Executive(Node):
             self.get_logger().info(line)
         else:
             self.get_logger().warning(line)
-        {R.SUCCESSFUL: goal_handle.succeed, R.CANCELED: goal_handle.canceled}.get(
-            code, goal_handle.abort)()
+        if code == R.SUCCESSFUL:
+            goal_handle.succeed()
+        elif code == R.CANCELED and goal_handle.is_cancel_requested:
+            goal_handle.canceled()
+        else:   # failures, and a goal ended by the node's own stop
+            goal_handle.abort()
         return result
 
 
@@ -410,6 +417,8 @@ class _Mission:
         """
         deadline = None if timeout is None else time.monotonic() + timeout
         while not predicate():
+            if self.node.stopping.is_set():
+                raise Stop(R.CANCELED, 'the executive is shutting down')
             if self.goal_handle.is_cancel_requested:
                 self.stop_robot()
                 raise Stop(R.CANCELED, 'cancelled')
@@ -486,7 +495,8 @@ def measured_speed(samples, default: float) -> float:
 
 
 def main(args=None) -> int:
-    return run(Executive, 'executive', threads=THREADS, args=args)
+    return run(Executive, 'executive', threads=THREADS, args=args,
+               on_stop=lambda node: node.stopping.set())
 
 
 if __name__ == '__main__':

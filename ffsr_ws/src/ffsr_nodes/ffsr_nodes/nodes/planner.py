@@ -96,6 +96,8 @@ class Planner(Node):
         self.ready = None        # (MapInfo, scenario on the maps, CSpaceMaps)
         self.received = {}       # the latest 'layers' (CSpaceLayers) and 'info' (MapInfo)
         self.plan_lock = threading.Lock()
+        # Set when the node stops (main's on_stop): a plan under way ends CANCELED.
+        self.stopping = threading.Event()
         self.plan_numbers = itertools.count(1)
         layers = MutuallyExclusiveCallbackGroup()
         self.create_subscription(CSpaceLayers, qos.MAP_CSPACE,
@@ -175,11 +177,11 @@ class Planner(Node):
             self._fail(result, PlanStatus.INVALID_REQUEST,
                        f'time_budget must be >= 0 s (0: no limit), got {budget:g} s')
         else:
-            termination = Termination(budget or None,
-                                      cancelled=lambda: goal_handle.is_cancel_requested,
-                                      on_stage=feedback)
+            termination = Termination(
+                budget or None, on_stage=feedback,
+                cancelled=lambda: goal_handle.is_cancel_requested or self.stopping.is_set())
             self._answer_safely(goal, result, termination)
-        if result.error_code == PlanStatus.CANCELED:
+        if result.error_code == PlanStatus.CANCELED and goal_handle.is_cancel_requested:
             goal_handle.canceled()
         elif result.error_code == PlanStatus.NONE:
             goal_handle.succeed()
@@ -232,7 +234,7 @@ class Planner(Node):
         except MessageError as err:
             return self._fail(response, PlanStatus.INVALID_REQUEST, str(err))
         values = self.params.values()
-        termination = termination or Termination()
+        termination = termination or Termination(cancelled=self.stopping.is_set)
         try:
             self._wait_for_planner(termination, getattr(request, 'min_map_id', 0))
         except PlanningError as err:
@@ -298,7 +300,8 @@ class Planner(Node):
 
 
 def main(args=None) -> int:
-    return run(Planner, 'planner', threads=THREADS, args=args)
+    return run(Planner, 'planner', threads=THREADS, args=args,
+               on_stop=lambda node: node.stopping.set())
 
 
 if __name__ == '__main__':

@@ -144,6 +144,8 @@ class Simulator(Node):
         self.run = None
         self.last_run = None   # the _Run that ended last (a replan may continue it)
         self.lock = threading.Lock()
+        # Set when the node stops (main's on_stop): an action goal under way ends CANCELED.
+        self.stopping = threading.Event()
         self.last_step = time.monotonic()
         self.q, self.pose = q0, self.direct_start(q0)
         # The robot's URDF, latched: robot_state_publisher and RViz's RobotModel take it,
@@ -306,15 +308,21 @@ class Simulator(Node):
         else:
             self._start(run)
         while not run.ended.wait(CANCEL_POLL):
-            if goal_handle.is_cancel_requested:
+            stopping = self.stopping.is_set()
+            if goal_handle.is_cancel_requested or stopping:
                 with self.lock:
                     if not run.ended.is_set():
-                        self._end(run, R.CANCELED, 'cancelled')
+                        self._end(run, R.CANCELED, 'the simulator is shutting down'
+                                  if stopping else 'cancelled')
         result = R(error_code=run.outcome, error_string=run.text, disturbance=disturbance_msg(
             run.plan_id, run.execution, self.get_clock().now().to_msg()),
             positions=[float(v) for v in run.execution.q])
-        {R.SUCCESSFUL: goal_handle.succeed, R.CANCELED: goal_handle.canceled}.get(
-            run.outcome, goal_handle.abort)()
+        if run.outcome == R.SUCCESSFUL:
+            goal_handle.succeed()
+        elif run.outcome == R.CANCELED and goal_handle.is_cancel_requested:
+            goal_handle.canceled()
+        else:   # failures, preemption, and a goal ended by the node's own stop
+            goal_handle.abort()
         return result
 
     def _hand_over(self, run: _Run, plan_id: str, at: float) -> str:
@@ -403,7 +411,8 @@ class Simulator(Node):
 
 
 def main(args=None) -> int:
-    return run(Simulator, 'simulator', threads=THREADS, args=args)
+    return run(Simulator, 'simulator', threads=THREADS, args=args,
+               on_stop=lambda node: node.stopping.set())
 
 
 if __name__ == '__main__':
