@@ -290,9 +290,10 @@ def run(make_node: Callable, name: str, threads: int = 1, args=None,
     signal, before the executor stops (e.g. the recorder takes what is still queued, the
     planner stops a plan under way). Shutdown order: the executor stops and running
     callbacks are waited for (at most CALLBACK_GRACE s), then the node is destroyed, then
-    the context shut down, so that no callback runs on a destroyed node. A ConfigError from the constructor is logged as one line (exit code 2),
-    never a traceback; SIGINT and SIGTERM, once or repeated, exit 0; SIGUSR1 prints the
-    Python stack of every thread.
+    the context shut down, so that no callback runs on a destroyed node. A ConfigError
+    from the constructor is logged as one line (exit code 2), never a traceback; SIGINT
+    and SIGTERM, once or repeated, exit 0; SIGUSR1 prints the Python stack of every
+    thread.
     """
     stop = StopSignals()
     # SIGUSR1 prints every thread's Python stack (from C, so also while a thread is
