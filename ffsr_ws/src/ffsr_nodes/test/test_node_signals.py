@@ -6,9 +6,9 @@ Stopping every node as ``ros2 launch`` and ``docker stop`` do, and refused start
 Ctrl-C in a terminal running ``ros2 launch`` sends SIGINT to every process of the
 group, and launch sends each node a second one while it shuts down; ``docker stop``
 sends SIGTERM. Either way every node (the five of the graph and the recorder, the
-simulator while it executes a trajectory, the planner while it plans) exits by itself with
-code 0 and prints no traceback. A parameter override out of its range at start-up ends the node with one
-line and exit code 2.
+simulator while it executes a trajectory, the planner while it plans) exits by itself
+with code 0 and prints no traceback. A parameter override out of its range at start-up
+ends the node with one line and exit code 2.
 """
 
 import signal
