@@ -68,7 +68,7 @@ def test_every_node_exits_0_without_traceback(ros_domain_id, tmp_path, signals):
         client = suite.client.compute_plan_client
         assert client.wait_for_server(timeout_sec=20)
         stages = []
-        sent = client.send_goal_async(
+        client.send_goal_async(
             ComputePlan.Goal(planner='ompl_rrtstar', start=PlanEndpoint(branch=1),
                              goal=PlanEndpoint(branch=1)),
             feedback_callback=lambda msg: stages.append(msg.feedback.stage))
