@@ -61,6 +61,12 @@ services:
               "/ws/install/ffsr_nodes/share/ffsr_nodes/config/ffsr_params.yaml"]
     depends_on: [planner]
 
+  executive:
+    <<: *ffsr-node
+    command: ["ros2", "run", "ffsr_nodes", "executive", "--ros-args", "--params-file",
+              "/ws/install/ffsr_nodes/share/ffsr_nodes/config/ffsr_params.yaml"]
+    depends_on: [simulator]
+
   recorder:
     <<: *ffsr-node
     volumes:
