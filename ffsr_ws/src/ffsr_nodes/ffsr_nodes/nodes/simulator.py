@@ -235,12 +235,7 @@ class Simulator(Node):
 
     def _on_direct(self, msg: JointTrajectory):
         # A bare trajectory carries no start state or goal: the maps' convention, no goal.
-        try:
-            q0 = trajectory_samples(msg, self.model.n_joints)[1][0]
-        except MessageError as err:
-            self.get_logger().error(f'not executing a direct trajectory: {err}')
-            return
-        self._execute_message('', msg, self.direct_start(q0), None)
+        self._execute_message('', msg, None, None)
 
     def _execute_message(self, plan_id: str, msg: JointTrajectory, base_pose, goal_point):
         try:
@@ -251,11 +246,17 @@ class Simulator(Node):
         self._start(_Run(plan_id, execution))
 
     def _execution(self, msg: JointTrajectory, base_pose, goal_point) -> Execution:
-        """Return the Execution of a trajectory message (its base motion integrated now)."""
+        """
+        Return the Execution of a trajectory message (its base motion integrated now).
+
+        From ``base_pose`` (3,), or with None where the maps put the base at its first point
+        (direct_start).
+        """
         samples = trajectory_samples(msg, self.model.n_joints)
         if goal_point is not None and not all(map(math.isfinite, goal_point)):
             goal_point = None
-        return Execution(self.model, *samples, np.array(base_pose, dtype=float), goal_point)
+        start = self.direct_start(samples[1][0]) if base_pose is None else base_pose
+        return Execution(self.model, *samples, np.array(start, dtype=float), goal_point)
 
     def _start(self, run: _Run):
         """Make ``run`` the execution under way; the one it replaces ends PREEMPTED."""
@@ -289,22 +290,22 @@ class Simulator(Node):
     def _execute_goal(self, goal_handle):
         """Execute an accepted ExecutePlan goal; its final state says how it ended."""
         plan = goal_handle.request.plan
+
+        def refuse(what: str, why: str):
+            self.get_logger().error(f'refusing the {what} {plan.plan_id!r}: {why}')
+            goal_handle.abort()
+            return R(error_code=R.INVALID_GOAL, error_string=why,
+                     disturbance=BaseDisturbance(plan_id=plan.plan_id))
         try:
             execution = self._execution(plan.trajectory, plan.start_base_pose,
                                         (plan.goal_point.x, plan.goal_point.y))
         except MessageError as err:
-            self.get_logger().error(f'refusing the goal {plan.plan_id!r}: {err}')
-            goal_handle.abort()
-            return R(error_code=R.INVALID_GOAL, error_string=str(err),
-                     disturbance=BaseDisturbance(plan_id=plan.plan_id))
+            return refuse('goal', str(err))
         run = _Run(plan.plan_id, execution, goal_handle)
         if plan.continues_plan_id:
             problem = self._hand_over(run, plan.continues_plan_id, plan.handover_time)
             if problem:
-                self.get_logger().error(f'refusing the replan {plan.plan_id!r}: {problem}')
-                goal_handle.abort()
-                return R(error_code=R.INVALID_GOAL, error_string=problem,
-                         disturbance=BaseDisturbance(plan_id=plan.plan_id))
+                return refuse('replan', problem)
         else:
             self._start(run)
         while not run.ended.wait(CANCEL_POLL):
