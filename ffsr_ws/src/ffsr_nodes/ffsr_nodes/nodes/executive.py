@@ -111,7 +111,6 @@ class Executive(Node):
         self.polygons = ()        # its obstacles, validated
         self.maps_seen = 0        # MapInfo messages taken in
         self.plans: dict[str, Plan] = {}
-        self.mission_lock = threading.Lock()
         self.mission = None       # the goal handle under way
         # Set when the node stops (main's on_stop): a goal under way ends at once, without
         # waiting for answers the stopped executor no longer delivers.
@@ -151,8 +150,7 @@ class Executive(Node):
     # ----------------------------------------------------------------- goal
     def _reach(self, goal_handle):
         """Reach one goal (module doc); its final state says how it ended."""
-        with self.mission_lock:
-            self.mission = goal_handle
+        self.mission = goal_handle
         request = goal_handle.request
         budget = to_seconds(request.planning_budget) or self.params['planning_budget']
         limit = request.max_replans if request.max_replans >= 0 else self.params['max_replans']
@@ -346,17 +344,14 @@ class _Mission:
                                    self.node.polygons, self.node.params['link_geometry'])
             if contact is None:
                 break
-            if once:
-                self.log.info(f'{result.plan_id}, planned on maps #{result.map_id}, touches '
-                              f'{", ".join(contact.obstacles)} of the newest maps '
-                              f'#{newest.map_id}: deciding again')
-                return None
-            if attempt == MAP_RETRIES:
+            if not once and attempt == MAP_RETRIES:
                 raise Stop(R.STOPPED, f'{MAP_RETRIES} plans in a row touched obstacles that '
                            'moved while they were planned')
             self.log.info(f'{result.plan_id}, planned on maps #{result.map_id}, touches '
                           f'{", ".join(contact.obstacles)} of the newest maps #{newest.map_id}: '
-                          'planning again')
+                          + ('deciding again' if once else 'planning again'))
+            if once:
+                return None
         self.log.info(f'{plan.plan_id}: {plan.planner} on maps #{plan.map_id}, trajectory '
                       f'{to_seconds(plan.trajectory.points[-1].time_from_start):.2f} s'
                       + (f', continuing {continues} from {at:.2f} s' if continues else ''))
