@@ -193,7 +193,7 @@ class _Mission:
         self.request = goal_handle.request
         self.executions: list[_Execution] = []
         self.replans = 0
-        self.stage = 'planning'
+        self.stage = ''            # what a replan or a stop is about ('': executing)
         self.checked = -1          # node.maps_seen at the last check
         self.speed = 1.0           # trajectory s per wall s, measured as it runs
         self.log = node.get_logger()
@@ -358,7 +358,12 @@ class _Mission:
         return plan
 
     def execute(self, plan: Plan, contact_time: float | None = None) -> None:
-        """Send ``plan`` to the simulator; Stop(STOPPED) when it is refused."""
+        """
+        Send ``plan`` to the simulator; Stop(STOPPED) when it is refused.
+
+        Once it runs, the feedback's stage is its execution again (not the replan or stop that
+        led to it).
+        """
         ex = _Execution(plan)
 
         def on_feedback(msg):
@@ -384,6 +389,7 @@ class _Mission:
                 self.executions.pop()
                 raise Stop(R.STOPPED, f'the simulator refused the hand-over: '
                            f'{ex.result.error_string}')
+        self.stage = ''
 
     def action_result(self, client, goal, timeout: float, what: str, contact_time=None):
         """Return the result of one action goal, watching the robot meanwhile (wait_for)."""
@@ -449,8 +455,7 @@ class _Mission:
     def feedback(self, ex: _Execution) -> None:
         fb = ex.feedback
         self.goal_handle.publish_feedback(ReachGoal.Feedback(
-            stage=self.stage if self.stage.startswith(('replanning', 'stopping'))
-            else f'executing {ex.plan.plan_id}', plan_id=ex.plan.plan_id,
+            stage=self.stage or f'executing {ex.plan.plan_id}', plan_id=ex.plan.plan_id,
             replans=self.replans, progress=fb.progress, disturbance=fb.disturbance))
 
     def result(self, code: int, text: str, plan_code: int):
