@@ -271,6 +271,26 @@ def test_a_goal_whose_budget_runs_out_is_aborted_with_timeout(suite):  # noqa: F
     assert not result.trajectory.points and not result.plan_id
 
 
+def test_a_goal_waits_for_the_maps_it_names_within_its_session(suite):  # noqa: F811
+    """
+    min_map_id of the planner's own map session: waited for (past the budget: TIMEOUT).
+
+    Of another session (a restarted map server counts from 1 again): the maps it has serve.
+    """
+    client = suite.client
+    info = client.latest(qos.MAP_INFO)
+    status, result, _ = client.compute_plan(
+        planner='shortest', min_map_id=info.map_id + 1000, min_map_session_id=info.session_id,
+        time_budget=Duration(sec=1))
+    assert result.error_code == PlanPath.Response.TIMEOUT, result.error_msg
+    assert f'waiting for maps #{info.map_id + 1000}' in result.error_msg
+    status, result, _ = client.compute_plan(
+        planner='shortest', min_map_id=info.map_id + 1000, min_map_session_id='another',
+        time_budget=Duration(sec=30))
+    assert result.error_code == PlanPath.Response.NONE, result.error_msg
+    assert (result.map_session_id, result.map_id) == (info.session_id, info.map_id)
+
+
 def test_a_negative_budget_is_an_invalid_request(suite):  # noqa: F811
     status, result, _ = suite.client.compute_plan(time_budget=Duration(sec=-1))
     assert status == GoalStatus.STATUS_ABORTED

@@ -204,21 +204,23 @@ class Planner(Node):
             self.get_logger().error(f'planning failed: {traceback.format_exc()}')
         return response
 
-    def _wait_for_planner(self, termination, min_map_id: int = 0) -> None:
+    def _wait_for_planner(self, termination, min_map_id: int = 0, session: str = '') -> None:
         """
         Take the planning lock, checking the goal's budget and cancel request meanwhile.
 
-        With maps #min_map_id or newer ready (of the session of the maps the planner has).
+        With maps #min_map_id or newer of map-server session ``session`` ready, or maps of
+        another session (ids restart with the map server).
         """
         while True:
             if self.plan_lock.acquire(timeout=WAIT_POLL):
-                if self.ready[0].map_id >= min_map_id:
+                info = self.ready[0]
+                if info.map_id >= min_map_id or (session and info.session_id != session):
                     return
                 self.plan_lock.release()
-                stage = f'waiting for maps #{min_map_id} (have #{self.ready[0].map_id})'
-                termination.check(stage)
+                termination.check(f'waiting for maps #{min_map_id} (have #{info.map_id})')
                 time.sleep(WAIT_POLL)
-            termination.check('waiting for the planner')
+            else:
+                termination.check('waiting for the planner')
 
     def _answer(self, request, response, termination):
         planner = request.planner or self.params['default_planner']
@@ -236,7 +238,8 @@ class Planner(Node):
         values = self.params.values()
         termination = termination or Termination(cancelled=self.stopping.is_set)
         try:
-            self._wait_for_planner(termination, getattr(request, 'min_map_id', 0))
+            self._wait_for_planner(termination, getattr(request, 'min_map_id', 0),
+                                   getattr(request, 'min_map_session_id', ''))
         except PlanningError as err:
             return self._fail(response, err.status, err.message)
         # The newest maps prepared: those that came in while the request waited included.
