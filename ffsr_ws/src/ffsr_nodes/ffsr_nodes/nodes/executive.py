@@ -50,6 +50,7 @@ from rclpy.node import Node
 THREADS = 4
 POLL = 0.02                # s between looks at the execution, the maps and a cancel
 RESPONSE_TIMEOUT = 10.0    # s for an action server to accept a goal or answer a cancel
+GOAL_ATTEMPTS = 3          # sends of an idempotent goal (planning) that gets no answer
 PLAN_MESSAGE_TIMEOUT = 5.0  # s for a plan's message on /ffsr/plan after its result
 PLANNING_SLACK = 5.0       # s past the budget before a planning answer counts as lost
 MAP_RETRIES = 3            # plans in a row on older maps that touch the newest obstacles
@@ -316,7 +317,7 @@ class _Mission:
             use_goal_base_attitude=r.use_goal_base_attitude,
             goal_base_attitude=r.goal_base_attitude, time_budget=duration_msg(budget),
             execute_published=False, continues_plan_id=continues, handover_time=float(at),
-            min_map_id=self.node.info.map_id)
+            min_map_id=self.node.info.map_id, min_map_session_id=self.node.info.session_id)
         if self.executions and not r.use_goal_base_attitude \
                 and self.executions[0].plan.has_goal_base_attitude:
             # A replan ends where the first plan was to end (attitude_restoring: its start's).
@@ -370,13 +371,9 @@ class _Mission:
             ex.feedback = msg.feedback
             ex.speed_samples.append((time.monotonic(), msg.feedback.progress * ex.duration))
             self.feedback(ex)
-        future = self.node.executor_client.send_goal_async(ExecutePlan.Goal(plan=plan),
-                                                           feedback_callback=on_feedback)
-        self.wait_for(future.done, RESPONSE_TIMEOUT, 'the simulator accepting the plan',
-                      contact_time)
-        ex.handle = future.result()
-        if not ex.handle.accepted:
-            raise Stop(R.STOPPED, f'the simulator refused {plan.plan_id}')
+        # Sent once: a lost answer resent would start the plan over from its first point.
+        ex.handle = self.send_goal(self.node.executor_client, ExecutePlan.Goal(plan=plan),
+                                   'the simulator', contact_time, on_feedback, attempts=1)
         ex.handle.get_result_async().add_done_callback(
             lambda f: setattr(ex, 'result', f.result().result))
         self.executions.append(ex)
@@ -392,12 +389,12 @@ class _Mission:
         self.stage = ''
 
     def action_result(self, client, goal, timeout: float, what: str, contact_time=None):
-        """Return the result of one action goal, watching the robot meanwhile (wait_for)."""
-        future = client.send_goal_async(goal)
-        self.wait_for(future.done, RESPONSE_TIMEOUT, f'{what} accepting the goal', contact_time)
-        handle = future.result()
-        if not handle.accepted:
-            raise Stop(R.STOPPED, f'{what} refused the goal')
+        """
+        Return the result of one idempotent action goal, watching the robot meanwhile (wait_for).
+
+        A goal that got no answer is sent again (send_goal, GOAL_ATTEMPTS in all).
+        """
+        handle = self.send_goal(client, goal, what, contact_time)
         result = handle.get_result_async()
         try:
             self.wait_for(result.done, timeout, f'{what} answering', contact_time)
@@ -406,15 +403,48 @@ class _Mission:
                 handle.cancel_goal_async()
         return result.result().result
 
+    def send_goal(self, client, goal, what: str, contact_time=None, feedback=None,
+                  attempts: int = GOAL_ATTEMPTS):
+        """
+        Return the accepted goal handle of ``goal`` sent to ``client``'s server.
+
+        Once the server is discovered (within RESPONSE_TIMEOUT s); a goal without an answer
+        RESPONSE_TIMEOUT s after it was sent is sent again, ``attempts`` times in all (DDS may
+        drop a fresh server's first answer); Stop(STOPPED) when none is answered or it is
+        refused.
+        """
+        self.wait_for(client.server_is_ready, RESPONSE_TIMEOUT, f'{what} appearing',
+                      contact_time)
+        for _ in range(attempts):
+            future = client.send_goal_async(goal, feedback_callback=feedback)
+            if self.waited(future.done, RESPONSE_TIMEOUT, contact_time):
+                break
+        else:
+            raise Stop(R.STOPPED, f'{what} did not answer {attempts} goals in '
+                       f'{RESPONSE_TIMEOUT:g} s each')
+        handle = future.result()
+        if not handle.accepted:
+            raise Stop(R.STOPPED, f'{what} refused the goal')
+        return handle
+
     def wait_for(self, predicate, timeout: float | None, what: str = '',
                  contact_time: float | None = None) -> None:
         """
-        Wait until ``predicate()``, watching the goal and the robot meanwhile.
+        Wait until ``predicate()``, watching the goal and the robot meanwhile (waited).
+
+        Stop(STOPPED) after ``timeout`` s (None: none).
+        """
+        if not self.waited(predicate, timeout, contact_time):
+            raise Stop(R.STOPPED, f'{what} took longer than {timeout:g} s')
+
+    def waited(self, predicate, timeout: float | None, contact_time: float | None = None
+               ) -> bool:
+        """
+        Return whether ``predicate()`` came true within ``timeout`` s, watching meanwhile.
 
         Stop(CANCELED) on a cancel request (the robot stopped), Stop(PREEMPTED) when a newer goal
         took over, and a stop of the robot when it gets within handover_margin of
-        ``contact_time`` (trajectory s; the path ahead is blocked and the replan is not in);
-        Stop(STOPPED) after ``timeout`` s (None: none).
+        ``contact_time`` (trajectory s; the path ahead is blocked and the replan is not in).
         """
         deadline = None if timeout is None else time.monotonic() + timeout
         while not predicate():
@@ -432,8 +462,9 @@ class _Mission:
                     raise Stop(R.STOPPED, f'the robot got within the margin of the contact at '
                                f'{contact_time:.2f} s before the replan was in')
             if deadline is not None and time.monotonic() > deadline:
-                raise Stop(R.STOPPED, f'{what} took longer than {timeout:g} s')
+                return False
             time.sleep(POLL)
+        return True
 
     def stop_robot(self) -> _Execution | None:
         """Cancel the running execution (if any) and wait for its result."""
