@@ -261,20 +261,16 @@ def _stamp(msg) -> float:
     return to_seconds(msg.header.stamp)
 
 
-def measured_motion(rec: Recording, plan_id: str, n: int):
+def recorded_states(rec: Recording, start: float, end: float, n: int):
     """
-    (t (M,) s, q (M, n) rad, base pose (M, 3)) of the simulator's execution of a plan, or None.
+    (stamps (M,) s, q (M, n) rad, base pose (M, 3)) the bag holds between stamps start and end.
 
-    The simulator stamps the joint state, odometry and disturbance of one step alike; the joint
-    states stamped within the span of the plan's disturbance messages are its own, and t is the
-    trajectory time (BaseDisturbance.elapsed) at their stamps, whatever the simulator's time scale.
+    Each joint state stamped within [start, end] (joints ordered joint_1..joint_n by name) with
+    the odometry nearest in time among those stamped within it (the simulator stamps the two of
+    one step alike); None without either.
     """
-    updates = rec.disturbances.get(plan_id, [])
-    stamps = np.array([_stamp(m) for m in updates])
-    if len(stamps) == 0:
-        return None
-    states = [m for m in rec.joint_states if stamps[0] <= _stamp(m) <= stamps[-1]]
-    odometry = [m for m in rec.odometry if stamps[0] <= _stamp(m) <= stamps[-1]]
+    states = [m for m in rec.joint_states if start <= _stamp(m) <= end]
+    odometry = [m for m in rec.odometry if start <= _stamp(m) <= end]
     if not states or not odometry:
         return None
     order = [list(states[0].name).index(name) for name in joint_names(n)] \
@@ -285,8 +281,24 @@ def measured_motion(rec: Recording, plan_id: str, n: int):
     poses = np.array([(m.pose.pose.position.x, m.pose.pose.position.y,
                        _yaw(m.pose.pose.orientation)) for m in odometry])
     nearest = np.abs(state_t[:, None] - odom_t[None, :]).argmin(axis=1)
-    elapsed = np.interp(state_t, stamps, [m.elapsed for m in updates])
-    return elapsed, q, poses[nearest]
+    return state_t, q, poses[nearest]
+
+
+def measured_motion(rec: Recording, plan_id: str, n: int):
+    """
+    (t (M,) s, q (M, n) rad, base pose (M, 3)) of the simulator's execution of a plan, or None.
+
+    The joint states stamped within the span of the plan's disturbance messages are its own
+    (recorded_states), and t is the trajectory time (BaseDisturbance.elapsed) at their stamps,
+    whatever the simulator's time scale.
+    """
+    updates = rec.disturbances.get(plan_id, [])
+    stamps = np.array([_stamp(m) for m in updates])
+    recorded = recorded_states(rec, stamps[0], stamps[-1], n) if len(stamps) else None
+    if recorded is None:
+        return None
+    state_t, q, poses = recorded
+    return np.interp(state_t, stamps, [m.elapsed for m in updates]), q, poses
 
 
 def replan_chains(rec: Recording) -> list[list]:
@@ -321,27 +333,26 @@ def bag_contacts(rec: Recording, robot, start: float, end: float) -> list[str]:
     Return the ids of the obstacles the robot touched between stamps start and end (s).
 
     From the bag's own record of the motion, independently of the simulator's and planners'
-    collision code: each joint state with the odometry nearest in time, the robot's bodies
-    (ffsr_core.robot_boxes) against the obstacles last published before it, by shapely.
+    collision code: each joint state with the odometry nearest in time (recorded_states), the
+    robot's bodies (ffsr_core.robot_boxes) against the obstacles last published before it, by
+    shapely.
     """
-    states = [m for m in rec.joint_states if start <= _stamp(m) <= end]
-    if not states or not rec.odometry or not rec.obstacles:
+    recorded = recorded_states(rec, start, end, robot.n_joints)
+    if recorded is None or not rec.obstacles:
         return []
-    odom_t = np.array([_stamp(m) for m in rec.odometry])
+    state_t, q, poses = recorded
+    corners = robot_boxes(robot, q, poses).corners()
+    # The obstacles in force at each state: the last scene published before it, each scene's
+    # shapes made once.
     scene_t = np.array([_stamp(m) for m in rec.obstacles])
+    in_force = np.maximum(np.searchsorted(scene_t, state_t, side='right') - 1, 0)
+    shapes = {k: [(o.id, ShapelyPolygon([(p.x, p.y) for p in o.polygon.points]))
+                  for o in rec.obstacles[k].obstacles] for k in set(in_force.tolist())}
     touched = set()
-    for state in states:
-        stamp = _stamp(state)
-        odom = rec.odometry[int(np.abs(odom_t - stamp).argmin())]
-        pose = (odom.pose.pose.position.x, odom.pose.pose.position.y,
-                _yaw(odom.pose.pose.orientation))
-        scene = rec.obstacles[max(int(np.searchsorted(scene_t, stamp, side='right')) - 1, 0)]
-        corners = robot_boxes(robot, np.asarray(state.position), np.asarray(pose)).corners()
-        bodies = [ShapelyPolygon(c) for c in corners]
-        for obstacle in scene.obstacles:
-            shape = ShapelyPolygon([(p.x, p.y) for p in obstacle.polygon.points])
-            if any(body.intersects(shape) for body in bodies):
-                touched.add(obstacle.id)
+    for bodies_corners, k in zip(corners, in_force):
+        bodies = [ShapelyPolygon(c) for c in bodies_corners]
+        touched.update(name for name, shape in shapes[k]
+                       if any(body.intersects(shape) for body in bodies))
     return sorted(touched)
 
 
