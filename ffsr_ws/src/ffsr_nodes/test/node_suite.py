@@ -326,10 +326,20 @@ def collides_densely(msg: JointTrajectory, polygons, base_pose, max_step: float 
     it, executing ``model``.
     """
     times, positions, _ = trajectory_samples(msg, model.n_joints)
+    motion = dense_motion(times, positions, base_pose, max_step, model)
+    return bool(robot_collides(model, motion.joint_positions, motion.base_poses, polygons).any())
+
+
+def dense_motion(times, positions, base_pose, max_step: float = 0.002, model=ROBOT):
+    """
+    Return the free-floating motion (a BaseMotion) of ``model`` following joint samples linearly.
+
+    times (T,) s, positions (T, n) rad, from ``base_pose`` (3,); sampled at every point and so
+    densely between them that no joint moves more than max_step rad between samples.
+    """
     speed = np.max(np.abs(np.diff(positions, axis=0)) / np.diff(times)[:, None])
     dense = np.union1d(times, np.arange(0.0, times[-1], max_step / max(speed, 1e-12)))
-    motion = integrate_base_motion(model, (times, positions), base_pose, times=dense)
-    return bool(robot_collides(model, motion.joint_positions, motion.base_poses, polygons).any())
+    return integrate_base_motion(model, (times, positions), base_pose, times=dense)
 
 
 class Suite:

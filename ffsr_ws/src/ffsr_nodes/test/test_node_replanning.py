@@ -20,7 +20,7 @@ from ffsr_msgs.srv import PlanPath
 from ffsr_nodes import qos
 from ffsr_nodes.conversions import to_seconds, trajectory_samples
 from ffsr_nodes.processes import wait_until
-from node_suite import ROBOT, running_suite, SCENARIO
+from node_suite import dense_motion, ROBOT, running_suite, SCENARIO
 import numpy as np
 import pytest
 from shapely.geometry import Polygon as ShapelyPolygon
@@ -84,9 +84,7 @@ def executed_motion(pieces):
     """Return the dense executed motion (q (M, n), poses (M, 3)) and each piece's end state."""
     qs, poses, ends = [], [], []
     for times, positions, start in pieces:
-        speed = np.max(np.abs(np.diff(positions, axis=0)) / np.diff(times)[:, None])
-        dense = np.union1d(times, np.arange(0.0, times[-1], CONTACT_STEP / max(speed, 1e-12)))
-        motion = integrate_base_motion(ROBOT, (times, positions), start, times=dense)
+        motion = dense_motion(times, positions, start, CONTACT_STEP)
         qs.append(motion.joint_positions)
         poses.append(motion.base_poses)
         ends.append((motion.joint_positions[-1], motion.base_poses[-1]))
