@@ -3,8 +3,9 @@
 """
 Shared set-up of the benchmark scripts.
 
-One BLAS thread, ffsr_core on the path, median timing, peak memory and a line describing the
-machine.
+One BLAS thread, ffsr_core on the path, the nodes' allocator setting (ffsr_core.allocator: the
+peak memory is what a node's process holds), median timing, peak memory and a line describing
+the machine.
 
 Import it before numpy: the thread settings only act on a BLAS not yet loaded.
 """
@@ -26,6 +27,10 @@ try:
     import ffsr_core  # noqa: F401
 except ImportError:  # run from a source checkout without the workspace installed
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'src' / 'ffsr_core'))
+
+from ffsr_core.allocator import return_freed_memory  # noqa: E402
+
+return_freed_memory()
 
 
 def median_time(run, repeats: int):

@@ -18,7 +18,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / 'ffsr_core'
 # Layer of each top-level part of ffsr_core, lowest first. A module may import its own
 # part and any part of a strictly lower layer; parts on one layer are independent.
 LAYERS = {
-    'geometry': 0, 'text': 0,
+    'allocator': 0, 'geometry': 0, 'text': 0,
     'robot': 1,
     'coupling': 2, 'dynamics': 2,
     'cspace': 3,

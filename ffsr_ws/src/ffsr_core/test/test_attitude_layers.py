@@ -7,15 +7,17 @@ cspace.obstruction_layers (the AttitudeStack's builder) against one conservative
 obstruction_map per layer, what the stack built before: the default scene on the paper
 grid, a scene of many small obstacles within reach, the fallback for decisions too close
 to call, and the stack's batch building. Updates after obstacle changes against fresh
-layers, and the stack of updated maps against a fresh stack.
+layers, and the stack of updated maps against a fresh stack. A layer's smallest clearance along
+a path from a window about it against the distance transform of the whole layer.
 """
 
 from dataclasses import replace
 import sys
 
 from ffsr_core import build_maps, load_scenario, planning_problem, prepare_planners
+from ffsr_core.cspace.hybrid_map import clearance_map
 from ffsr_core.cspace.obstruction_map import obstruction_layers, obstruction_map
-from ffsr_core.problem import attitude_stack, ATTITUDE_WINDOW, PlanningProblem
+from ffsr_core.problem import attitude_stack, ATTITUDE_WINDOW, interpolate, PlanningProblem
 import numpy as np
 import pytest
 
@@ -224,3 +226,54 @@ def test_the_stack_of_updated_maps_updates_its_predecessors_layers(monkeypatch):
         later = build_maps(scenario, previous=updated)
         attitude_stack(PlanningProblem(model, later)).free_layers(0, 1)
         assert calls == [(2, updates)]
+
+
+def full_min_clearance(stack, k, points) -> float:
+    """Return the smallest clearance at ``points`` from the transform of layer k's whole grid."""
+    grid = stack.problem.grid
+    field = clearance_map(~stack.free(k), grid)
+    return float(np.min(interpolate(grid, field[None], points)))
+
+
+def probe_paths(grid, rng, count: int) -> list:
+    """Random straight paths (50, n): short and long, some across a periodic axis' seam."""
+    paths = []
+    for i in range(count):
+        start = grid.lower + rng.random(grid.n_joints) * (grid.upper - grid.lower)
+        end = start + rng.normal(size=grid.n_joints) * (0.2 if i % 2 else 1.5)
+        path = start + np.linspace(0.0, 1.0, 50)[:, None] * (end - start)
+        paths.append(np.where(grid.periodic, path, np.clip(path, grid.lower, grid.upper)))
+    return paths
+
+
+@pytest.mark.parametrize('scenario_name', ['default', 'three_link'])
+def test_min_clearance_from_a_window_equals_the_whole_layers(scenario_name):
+    scenario = load_scenario(scenario_name)
+    if scenario_name == 'default':
+        scenario = scenario.with_grid(resolution=0.02)
+    stack = attitude_stack(planning_problem(scenario))
+    grid = stack.problem.grid
+    rng = np.random.default_rng(7)
+    for path in probe_paths(grid, rng, 16):
+        k = int(rng.integers(-3, 4))
+        assert stack.min_clearance(k, path) == pytest.approx(
+            full_min_clearance(stack, k, path), rel=1e-12, abs=1e-12)
+    # A point in an obstructed cell: zero; the seam of a periodic joint crossed on the way.
+    blocked = grid.angle_of(np.argwhere(~stack.free(0))[0])
+    assert stack.min_clearance(0, blocked[None]) == pytest.approx(0.0, abs=1e-12)
+    axis = int(np.flatnonzero(grid.periodic)[0])
+    seam = np.tile(grid.angle_of(np.array(grid.shape) // 2), (40, 1))
+    seam[:, axis] = grid.upper[axis] - 0.3 + np.linspace(0.0, 0.6, 40)
+    assert stack.min_clearance(0, seam) == pytest.approx(full_min_clearance(stack, 0, seam),
+                                                         rel=1e-12)
+    # A layer whose clearance is built (the potential fields') answers from it (float32).
+    stack.clearance(0)
+    assert stack.min_clearance(0, seam) == pytest.approx(full_min_clearance(stack, 0, seam),
+                                                         rel=1e-6)
+
+
+def test_min_clearance_without_obstacles_is_infinite():
+    scenario = load_scenario('default').with_grid(resolution=0.02).with_obstacles([])
+    stack = attitude_stack(planning_problem(scenario))
+    path = probe_paths(stack.problem.grid, np.random.default_rng(1), 1)[0]
+    assert stack.min_clearance(2, path) == np.inf

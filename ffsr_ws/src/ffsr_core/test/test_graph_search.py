@@ -5,7 +5,8 @@ The graph planners' search kernel: what its two shortcuts may and may not change
 
 Open cells (graph_search._window) skip the footprint tests of their edges: every search
 must come out bit for bit as with no cell open. Further goals (one search per start)
-must leave the first goal's search as it was and settle the others at their optimum.
+must leave the first goal's search as it was and settle the others at their optimum. A kept
+search holds the states it reached, as the kernel left them.
 """
 
 import inspect
@@ -46,12 +47,14 @@ def test_open_cells_change_no_search(scenario, monkeypatch):
         landmark_distances(problem, search_space(problem), planner.cost, wait=True)
 
     def both(*args):
+        unreached = [a.copy() for a in args[-4:]]   # the state arrays, filled in place
         result = kernel(*args)
-        closed = list(args)
+        closed = [*args[:-4], *unreached]
         closed[where] = np.zeros_like(args[where])
         again = kernel(*closed)
         calls.append((args[where].mean(), all(np.array_equal(a, b)
-                                              for a, b in zip(result[:4], again[:4]))))
+                                              for a, b in zip(args[-4:], unreached))
+                      and np.array_equal(result[0], again[0])))
         return result
     monkeypatch.setattr(dijkstra, 'search', both)
     fresh = build_maps(scenario)  # no search kept from before
@@ -97,3 +100,31 @@ def test_shifted_reads_the_neighbour_and_wraps_only_periodic_axes():
             source = i + step[0]
             expected = 0 <= source < 5 and cells[source, (j + step[1]) % 7]
             assert moved[i, j] == expected, (step, i, j)
+
+
+def test_a_kept_search_holds_the_states_it_reached_as_left(endpoints, monkeypatch):
+    problem, endpoints = endpoints
+    landmark_distances(problem, search_space(problem), MIN_DISTURBANCE.cost, wait=True)
+    kernel, results = dijkstra.search, []
+
+    def recorded(*args):
+        result = kernel(*args)
+        results.append([a.copy() for a in args[-4:]])   # the state arrays, filled in place
+        return result
+    monkeypatch.setattr(dijkstra, 'search', recorded)
+    cached(problem.maps, 'search_trees', dict).clear()
+    start, goal = endpoints[1][0], int(cell_of(problem.grid, endpoints[1][1]))
+    tree = search_tree(problem, attitude_stack(problem), MIN_DISTURBANCE.cost, start,
+                       float(problem.base_pose[2]), goal)
+    cost, previous, attitude, settled = results[-1]
+    assert np.array_equal(tree.cost, cost) and np.array_equal(tree.settled, settled)
+    chain = [goal]
+    while previous[chain[-1]] >= 0:
+        chain.append(int(previous[chain[-1]]))
+    assert np.array_equal(tree.cells_to(goal), chain[::-1])
+    # 29 B per state reached (index, cost, predecessor, attitude, settled) and the frontier:
+    # a steered search reaches a small part of the grid, so it keeps far less than the kernel's
+    # arrays over every state.
+    assert tree.nbytes <= 29 * int(np.isfinite(cost).sum()) + tree.frontier.nbytes
+    dense = sum(a.nbytes for a in (cost, previous, attitude, settled))
+    assert tree.nbytes < 0.2 * dense, (tree.nbytes, dense)

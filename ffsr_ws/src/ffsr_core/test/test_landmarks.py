@@ -56,7 +56,7 @@ def edge_costs(problem, cost):
         if cost.term == 'hybrid':
             term = 0.5 * (free_hybrid[source] + free_hybrid[target]) * length
         else:
-            term = np.abs(0.5 * (space.jac[source] + space.jac[target]) @ dq)
+            term = np.abs(0.5 * (space.jac[:, source] + space.jac[:, target]).T @ dq)
         sources.append(source)
         targets.append(target)
         weights.append(cost.length_weight * length + cost.coupling_weight * term)

@@ -31,6 +31,7 @@ import time
 from typing import Callable, Optional
 
 from ffsr_core import load_scenario
+from ffsr_core.allocator import return_freed_memory
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
 import rclpy
@@ -293,9 +294,12 @@ def run(make_node: Callable, name: str, threads: int = 1, args=None,
     the context shut down, so that no callback runs on a destroyed node. A ConfigError
     from the constructor is logged as one line (exit code 2), never a traceback; SIGINT
     and SIGTERM, once or repeated, exit 0; SIGUSR1 prints the Python stack of every
-    thread.
+    thread. Large arrays freed go back to the system (ffsr_core.allocator).
     """
     stop = StopSignals()
+    # Large arrays freed go back to the system (ffsr_core.allocator: a long-lived planner
+    # would otherwise keep tens of MB per query size it has seen).
+    return_freed_memory()
     # SIGUSR1 prints every thread's Python stack (from C, so also while a thread is
     # stuck in the middleware): where a node that does not stop is.
     faulthandler.register(signal.SIGUSR1, all_threads=True)

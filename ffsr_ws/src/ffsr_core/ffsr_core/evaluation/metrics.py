@@ -46,7 +46,7 @@ from dataclasses import asdict, dataclass
 
 from ffsr_core.dynamics.disturbance import DisturbanceSummary
 from ffsr_core.problem import (attitude_stack, base_poses_along, cell_values, CHECK_STEP_CELLS,
-                               collides_in_motion, densify, executed_base_poses, interpolate,
+                               collides_in_motion, densify, executed_base_poses,
                                planning_problem, PlanningProblem, resample)
 import numpy as np
 
@@ -102,19 +102,16 @@ def comprehensive_score(eva: float, cartesian_length: float, chord: float,
     return float(weights.eva * eva + weights.length * normalised)
 
 
-def clearance_in_motion(problem: PlanningProblem, dense, attitudes) -> np.ndarray:
+def min_clearance_in_motion(problem: PlanningProblem, dense, attitudes) -> float:
     """
-    Clearance (rad) at each row of ``dense`` (N, n), interpolated between cell centres.
+    Return the smallest clearance (rad) over the rows of ``dense`` (N, n).
 
-    Each row in the attitude layer of its base attitude (N,) rad (module doc).
+    Interpolated between cell centres, each row in the attitude layer of its base attitude
+    (N,) rad (module doc; AttitudeStack.min_clearance).
     """
     stack = attitude_stack(problem)
     layers = stack.index(attitudes)
-    clearance = np.empty(len(dense))
-    for k in np.unique(layers):
-        rows = layers == k
-        clearance[rows] = interpolate(problem.grid, stack.clearance(k)[None], dense[rows])[:, 0]
-    return clearance
+    return min(stack.min_clearance(k, dense[layers == k]) for k in np.unique(layers))
 
 
 def path_metrics(problem: PlanningProblem, path, weights: ScoreWeights = ScoreWeights(), *,
@@ -142,7 +139,7 @@ def path_metrics(problem: PlanningProblem, path, weights: ScoreWeights = ScoreWe
         eva=eva,
         joint_length=float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=-1))),
         cartesian_length=cartesian,
-        min_clearance=float(np.min(clearance_in_motion(problem, dense, executed[:, 2]))),
+        min_clearance=min_clearance_in_motion(problem, dense, executed[:, 2]),
         **asdict(disturbance),
         comprehensive_score=comprehensive_score(eva, cartesian, chord, weights),
         collides_in_motion=collides_in_motion(problem, dense, theta0, executed),

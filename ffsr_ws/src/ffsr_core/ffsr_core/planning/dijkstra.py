@@ -236,7 +236,7 @@ def resume(shape, periodic, resolution, offsets, dqs, foot_ptr, foot, free, firs
                     continue
                 change = 0.0
                 for k in range(n):
-                    change += 0.5 * (jac[cell, k] + jac[target, k]) * dqs[e, k]
+                    change += 0.5 * (jac[k, cell] + jac[k, target]) * dqs[e, k]
                 theta_to = theta + change if turns else theta
                 length = lengths[e]
                 reach = reaches[e]
@@ -282,41 +282,41 @@ def resume(shape, periodic, resolution, offsets, dqs, foot_ptr, foot, free, firs
     return kept[:count].copy(), left_layers
 
 
+def state_arrays(states: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Return unreached state arrays (S,) for ``search``: cost, predecessor, attitude, settled."""
+    return (np.full(states, np.inf), np.full(states, -1, dtype=np.int32), np.zeros(states),
+            np.zeros(states, dtype=np.bool_))
+
+
 @njit(cache=True, nogil=True)
 def search(shape, periodic, resolution, offsets, dqs, foot_ptr, foot, free, first_layer,
            open_cells, width, reference, turns, rate_bound, length_weight, coupling_weight,
-           term, hybrid, jac, landmarks, start, theta_start, goals, exhaustive):
+           term, hybrid, jac, landmarks, start, theta_start, goals, exhaustive, cost, previous,
+           attitude, settled):
     """
-    (cost (S,), predecessor state (S,) int32, attitude (S,), settled (S,), frontier, left layers).
+    Search into the state arrays given, unreached (state_arrays); (frontier, left the layers).
 
-    S = cells x bins with bins = layers if exhaustive else 1, state = cell * bins + bin.
+    cost (S,), predecessor state (S,) int32, attitude (S,) and settled (S,), with S = cells x bins,
+    bins = layers if exhaustive else 1, state = cell * bins + bin.
 
     shape, periodic (n,); offsets (K, n) int and dqs (K, n) rad: signed edge offsets
     and their joint steps; foot_ptr (K + 1,), foot (F, n): each offset's footprint cells
     relative to the source; free (L, C) bool: layers first_layer..; open_cells (C,) bool:
     cells whose every edge's footprint is free in every layer of ``free`` (their edges
     skip the footprint test; all False is exact too, only slower); hybrid (C,) finite;
-    jac (C, n) J_bw at the cell centres; landmarks (C, M): planning.landmarks' distances
+    jac (n, C) J_bw at the cell centres; landmarks (C, M): planning.landmarks' distances
     for this cost (M = 0: none); goals (G,): their cells, settled in turn (none: all).
     frontier: the states queued and not settled, for ``resume``. 'Left the layers': some edge
     from a settled node needed a layer outside ``free`` (the caller may add layers).
     """
-    cells = free.shape[1]
     layers = free.shape[0]
     bins = layers if exhaustive else 1
-    states = cells * bins
-    cost = np.full(states, np.inf)
-    previous = np.full(states, -1, dtype=np.int32)
-    attitude = np.zeros(states)
-    settled = np.zeros(states, dtype=np.bool_)
     k0 = _layer(theta_start, turns, reference, width, first_layer)
     if k0 < 0 or k0 >= layers:
-        return cost, previous, attitude, settled, np.empty(0, dtype=np.int64), True
+        return np.empty(0, dtype=np.int64), True
     first = start * bins + (k0 if exhaustive else 0)
     cost[first], attitude[first] = 0.0, theta_start
-    frontier, left_layers = resume(
-        shape, periodic, resolution, offsets, dqs, foot_ptr, foot, free, first_layer,
-        open_cells, width, reference, turns, rate_bound, length_weight, coupling_weight, term,
-        hybrid, jac, landmarks, cost, previous, attitude, settled,
-        np.array([first], dtype=np.int64), goals)
-    return cost, previous, attitude, settled, frontier, left_layers
+    return resume(shape, periodic, resolution, offsets, dqs, foot_ptr, foot, free, first_layer,
+                  open_cells, width, reference, turns, rate_bound, length_weight, coupling_weight,
+                  term, hybrid, jac, landmarks, cost, previous, attitude, settled,
+                  np.array([first], dtype=np.int64), goals)

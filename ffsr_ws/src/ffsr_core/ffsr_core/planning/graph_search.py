@@ -48,9 +48,11 @@ A draft request (goal correction) skips shortcut, refinement and seeds.
 from __future__ import annotations
 
 from collections import OrderedDict
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
 from itertools import product
 from math import gcd
+import threading
 
 from ffsr_core.planning import dijkstra
 from ffsr_core.planning.landmarks import landmark_distances
@@ -209,13 +211,13 @@ def edge_footprint(offset: np.ndarray) -> np.ndarray:
 
 
 # Search trees kept per maps object (one per start, cost and mode), of them at most
-# EXHAUSTIVE_TREES exhaustive ones (a few hundred MB each on the paper grid): memory
+# EXHAUSTIVE_TREES exhaustive ones (up to a few hundred MB each on the paper grid): memory
 # stays bounded whatever the requests send.
 TREES_PER_MAPS = 8
 EXHAUSTIVE_TREES = 2
-# ... and at most this many bytes of them (the newest is always kept; 21 B per state): all 8
-# up to about 1.1 M cells (three_link: a request naming no branch plans from 3 starts, with
-# its planner's cost and shortest's for the seeds).
+# ... and at most this many bytes of them (the newest is always kept): 29 B per state
+# reached, so a search steered by landmark bounds keeps 1-2 MB even at 0.005 rad, and a
+# full search of three_link's 1.0 M cells 29 MB.
 TREE_BYTES = 192 * 2 ** 20
 # Open-cell masks kept per maps object (one per attitude window searched; 0.2 MB each on
 # the paper grid).
@@ -230,7 +232,7 @@ class SearchSpace:
     The grid's edges for the kernel (planning.dijkstra).
 
     signed offsets (K, n), their joint steps dqs (K, n) rad, footprints (foot_ptr (K + 1,), foot
-    (F, n) cells relative to the source), J_bw at the cell centres (C, n) and the hybrid layer made
+    (F, n) cells relative to the source), J_bw at the cell centres (n, C) and the hybrid layer made
     finite (C,). One per maps object.
     """
 
@@ -249,11 +251,34 @@ def search_space(problem: PlanningProblem) -> SearchSpace:
         offsets = np.concatenate((half, -half))
         footprints = [edge_footprint(o) for o in offsets]
         foot_ptr = np.concatenate(([0], np.cumsum([len(f) for f in footprints])))
-        jac = np.ascontiguousarray(problem.attitude_jacobian.reshape(grid.size, grid.n_joints))
+        jac = problem.attitude_fields.reshape(grid.n_joints, grid.size)
         return SearchSpace(offsets, offsets * grid.resolution, foot_ptr.astype(np.int64),
                            np.concatenate(footprints).astype(np.int64), jac,
                            np.ascontiguousarray(problem.hybrid_cost.reshape(-1)))
     return cached(problem.maps, 'search_space', build)
+
+
+# Dense state arrays for the kernel, reused: a fresh set per search would cost its page faults
+# (a third of a search's time at 0.005 rad, with large arrays returned to the system:
+# ffsr_core.allocator), while a used set is reset where its search reached, a small part of
+# the grid. At most this many bytes of sets are kept (two at 0.005 rad and for three_link,
+# none of an exhaustive search's), the most recent first.
+STATE_ARRAY_BYTES = 48 * 2 ** 20
+_STATE_ARRAYS: list[tuple[np.ndarray, ...]] = []
+_STATE_ARRAYS_LOCK = threading.Lock()
+
+
+@contextmanager
+def _state_arrays(states: int):
+    """Unreached state arrays (S,) (dijkstra.state_arrays), kept for reuse when reset after use."""
+    with _STATE_ARRAYS_LOCK:
+        index = next((i for i, a in enumerate(_STATE_ARRAYS) if a[0].size == states), None)
+        arrays = dijkstra.state_arrays(states) if index is None else _STATE_ARRAYS.pop(index)
+    yield arrays   # not kept when the search raised: they may be left dirty
+    with _STATE_ARRAYS_LOCK:
+        _STATE_ARRAYS.insert(0, arrays)
+        while sum(a.nbytes for kept in _STATE_ARRAYS for a in kept) > STATE_ARRAY_BYTES:
+            _STATE_ARRAYS.pop()
 
 
 class SearchTree:
@@ -261,39 +286,80 @@ class SearchTree:
     A search from one start, resumable (planning.dijkstra.resume) to goals it has not settled.
 
     Per state (cell * bins + bin) its cost, predecessor (-1: none), attitude (rad: it steers the
-    search; paths get their exact attitudes afterwards) and whether it was settled; the frontier
-    and whether an edge left the searched layers. ``inputs``: the kernel's arguments before the
-    landmarks (the cost, the edges, the layers searched).
+    search; paths get their exact attitudes afterwards) and whether it was settled, kept for the
+    states the search reached only (``states``, sorted: with landmark bounds a few per cent of the
+    grid, so a kept search costs far less than the kernel's arrays over every state); the
+    frontier and whether an edge left the searched layers. ``inputs``: the kernel's arguments
+    before the landmarks (the cost, the edges, the layers searched).
     """
 
-    def __init__(self, inputs: tuple, result: tuple, bins: int):
-        self.inputs = inputs
-        self.cost, self.previous, self.attitude, self.settled, self.frontier, \
-            self.left_layers = result
-        self.bins = bins
+    def __init__(self, inputs: tuple, bins: int, arrays: tuple, frontier: np.ndarray,
+                 left_layers: bool):
+        self.inputs, self.bins = inputs, bins
+        self.frontier, self.left_layers = frontier, left_layers
+        self._keep(arrays)
+
+    def _keep(self, arrays) -> None:
+        """Keep the kernel's state arrays (S,) at the states reached, and reset them there."""
+        cost, previous, attitude, settled = arrays
+        self.size = cost.size
+        self.states = np.flatnonzero(cost < np.inf)
+        self._cost, self._previous, self._attitude, self._settled = (
+            a[self.states] for a in arrays)
+        cost[self.states], previous[self.states] = np.inf, -1
+        attitude[self.states], settled[self.states] = 0.0, False
+
+    def _fill(self, arrays) -> None:
+        """Write the kept states into unreached state arrays (S,)."""
+        for dense, kept in zip(arrays, (self._cost, self._previous, self._attitude,
+                                        self._settled)):
+            dense[self.states] = kept
+
+    @property
+    def cost(self) -> np.ndarray:
+        """Return the states' costs (S,): inf where not reached."""
+        cost = np.full(self.size, np.inf)
+        cost[self.states] = self._cost
+        return cost
+
+    @property
+    def settled(self) -> np.ndarray:
+        """Return whether each state (S,) was settled."""
+        settled = np.zeros(self.size, dtype=bool)
+        settled[self.states[self._settled]] = True
+        return settled
 
     @property
     def nbytes(self) -> int:
-        return sum(a.nbytes for a in (self.cost, self.previous, self.attitude, self.settled,
-                                      self.frontier))
+        return sum(a.nbytes for a in (self.states, self._cost, self._previous, self._attitude,
+                                      self._settled, self.frontier))
+
+    def _slots(self, cell: int) -> slice:
+        """Return where the reached states of ``cell`` lie in ``states``."""
+        low, high = np.searchsorted(self.states, (cell * self.bins, (cell + 1) * self.bins))
+        return slice(int(low), int(high))
 
     def reached(self, cell: int) -> bool:
-        return bool(self.settled[cell * self.bins:(cell + 1) * self.bins].any())
+        return bool(self._settled[self._slots(cell)].any())
 
     def extend(self, cells, landmarks: np.ndarray) -> None:
         """Go on until ``cells`` are settled or nothing is left to reach."""
-        self.frontier, left = dijkstra.resume(
-            *self.inputs, landmarks, self.cost, self.previous, self.attitude, self.settled,
-            self.frontier, np.asarray(cells, dtype=np.int64))
+        with _state_arrays(self.size) as arrays:
+            self._fill(arrays)
+            self.frontier, left = dijkstra.resume(*self.inputs, landmarks, *arrays,
+                                                  self.frontier, np.asarray(cells, dtype=np.int64))
+            self._keep(arrays)
         self.left_layers |= left
 
     def cells_to(self, cell: int) -> np.ndarray:
         """Return the cells from the start to ``cell`` on its cheapest settled state's path."""
-        states = np.arange(cell * self.bins, (cell + 1) * self.bins)
-        state = int(states[np.argmin(np.where(self.settled[states], self.cost[states], np.inf))])
-        chain = [state]
-        while self.previous[chain[-1]] >= 0:
-            chain.append(int(self.previous[chain[-1]]))
+        slots = self._slots(cell)
+        costs = np.where(self._settled[slots], self._cost[slots], np.inf)
+        slot = slots.start + int(np.argmin(costs))
+        chain = [int(self.states[slot])]
+        while self._previous[slot] >= 0:
+            chain.append(int(self._previous[slot]))
+            slot = int(np.searchsorted(self.states, chain[-1]))
         return np.array(chain[::-1]) // self.bins
 
 
@@ -363,7 +429,7 @@ def search_tree(problem: PlanningProblem, stack: AttitudeStack, cost: PathCost, 
     start_cell = int(cell_of(grid, start))
     # The start cell's label: the attitude at its centre, one short straight step away.
     centre = grid.angle_of(np.unravel_index(start_cell, grid.shape))
-    theta = theta_start + float(space.jac[start_cell] @ (centre - start)) if stack.turns \
+    theta = theta_start + float(space.jac[:, start_cell] @ (centre - start)) if stack.turns \
         else theta_start
     landmarks = landmark_distances(problem, space, cost, start=False)
     goals = np.array([goal_cell, *other_goals], dtype=np.int64)
@@ -394,9 +460,10 @@ def search_tree(problem: PlanningProblem, stack: AttitudeStack, cost: PathCost, 
                   stack.reference, stack.turns, stack.rate_bound if stack.turns else 0.0,
                   cost.length_weight, cost.coupling_weight, dijkstra.TERMS[cost.term],
                   space.hybrid, space.jac)
-        tree = SearchTree(inputs, dijkstra.search(*inputs, landmarks, start_cell, theta, goals,
-                                                  exhaustive),
-                          bins=len(layers) if exhaustive else 1)
+        bins = len(layers) if exhaustive else 1
+        with _state_arrays(grid.size * bins) as arrays:
+            tree = SearchTree(inputs, bins, arrays, *dijkstra.search(
+                *inputs, landmarks, start_cell, theta, goals, exhaustive, *arrays))
         if tree.reached(goal_cell) or not tree.left_layers or window * stack.width >= np.pi:
             break
         window *= 2

@@ -143,7 +143,7 @@ def coupling_field(problem: PlanningProblem) -> np.ndarray:
     """
     def compute():
         layer = np.asarray(problem.maps.coupling, dtype=float)
-        jac = np.moveaxis(problem.attitude_jacobian, -1, 0)
+        jac = problem.attitude_fields
         return np.concatenate((np.stack([layer, *_gradient(problem.grid, layer)]), jac))
     return cached(problem.maps, 'coupling_field', compute)
 

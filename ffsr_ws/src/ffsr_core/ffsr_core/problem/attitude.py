@@ -27,10 +27,11 @@ from __future__ import annotations
 
 import weakref
 
+from ffsr_core.cspace.grid import JointGrid
 from ffsr_core.cspace.hybrid_map import clearance_map, obstruction_inputs
 from ffsr_core.cspace.obstruction_map import obstruction_layers
 from ffsr_core.dynamics.base_motion import attitude_change_along_path, segment_attitude_changes
-from ffsr_core.problem.paths import segments_free
+from ffsr_core.problem.paths import grid_coordinates, interpolate, segments_free
 from ffsr_core.problem.space import cached, maps_cache, PlanningProblem
 import numpy as np
 
@@ -42,6 +43,9 @@ DEFAULT_LAYER_WIDTH = 0.01
 # attitude: the graph planners' first search window (planning.graph_search), which the
 # potential fields' descents and the checks rarely leave either.
 ATTITUDE_WINDOW = 0.25
+# First margin (cells) of the window about a path's points that AttitudeStack.min_clearance
+# transforms, widened until the window holds what it needs.
+CLEARANCE_MARGIN = 16
 
 
 class AttitudeStack:
@@ -173,6 +177,56 @@ class AttitudeStack:
             self._clearance[k] = clearance_map(~self.free(k), self.problem.grid).astype(
                 np.float32)
         return self._clearance[k]
+
+    def min_clearance(self, k: int, points) -> float:
+        """
+        Return the smallest clearance(k) at ``points`` (M, n) rad, read as paths.interpolate does.
+
+        rad (inf without any obstructed cell). From layer k's clearance when it is built (the
+        potential fields build theirs), else from the distance transform of a window about the
+        points: no layer of the grid's size per attitude a path crosses (a path's metrics read one
+        per 0.01 rad of base turn). The window's values are upper bounds (it holds fewer
+        obstructed cells); its smallest interpolated value U is the layer's once every cut side
+        is at least U + |resolution| from the points' cell corners: a corner whose nearest
+        obstructed cell lies beyond a side is that far from it, and clearance is 1-Lipschitz, so
+        every row with such a corner is at least U away. Two windows at most, unless the first
+        holds no obstructed cell.
+        """
+        k = int(k) if self.turns else 0
+        points = np.atleast_2d(np.asarray(points, dtype=float))
+        grid = self.problem.grid
+        if k in self._clearance:
+            return float(np.min(interpolate(grid, self._clearance[k][None], points)))
+        obstructed = ~self.free(k)
+        shape, periodic = np.array(grid.shape), np.asarray(grid.periodic)
+        # Each point reads the cell centres below and above it on every axis (interpolate).
+        below = np.floor(grid_coordinates(grid, points) - 0.5).astype(np.int64)
+        corners = np.concatenate((below, below + 1))
+        corners = np.where(periodic, corners, np.clip(corners, 0, shape - 1))
+        diagonal, step = float(np.linalg.norm(grid.resolution)), float(np.min(grid.resolution))
+        margin = CLEARANCE_MARGIN
+        while True:
+            first, last = corners.min(axis=0) - margin, corners.max(axis=0) + margin
+            whole = periodic & (last - first + 1 >= shape)
+            first = np.where(whole, 0, np.where(periodic, first, np.maximum(first, 0)))
+            last = np.where(whole, shape - 1, np.where(periodic, last,
+                                                       np.minimum(last, shape - 1)))
+            # Whether the window ends short of the grid's ends (a periodic axis has none).
+            cut = ~whole & (periodic | (first > 0) | (last < shape - 1))
+            count = last - first + 1
+            window = obstructed[np.ix_(*[np.arange(a, b + 1) % n
+                                         for a, b, n in zip(first, last, shape)])]
+            lower = np.where(whole, grid.lower, grid.lower + first * grid.resolution)
+            upper = np.where(whole, grid.upper, lower + count * grid.resolution)
+            local = JointGrid(lower, upper, grid.resolution, whole)
+            inside = np.where(periodic & ~whole,
+                              lower + np.mod(points - lower, grid.upper - grid.lower), points)
+            smallest = float(np.min(interpolate(local, clearance_map(window, local)[None],
+                                                inside)))
+            if not cut.any() or (margin + 1) * step - diagonal >= smallest:
+                return smallest
+            margin = 2 * margin if np.isinf(smallest) else \
+                int(np.ceil((smallest + diagonal) / step))
 
     def attitudes(self, path, theta0: float) -> np.ndarray:
         """

@@ -114,18 +114,17 @@ class PlanningProblem:
     @property
     def attitude_fields(self) -> np.ndarray:
         """
-        attitude_jacobian as fields (n, *grid.shape).
+        J_bw at every cell centre as fields (n, *grid.shape), rad/rad.
 
-        Contiguous per joint, for paths.interpolate.
+        Contiguous per joint (paths.interpolate, the graph search's kernel): the one copy.
         """
-        return cached(self.maps, 'attitude_fields', lambda: np.ascontiguousarray(
-            np.moveaxis(self.attitude_jacobian, -1, 0)))
+        return cached(self.maps, 'attitude_fields', lambda: np.ascontiguousarray(np.moveaxis(
+            self.model.attitude_jacobian(self.grid.cell_centres()), -1, 0)))
 
     @property
     def attitude_jacobian(self) -> np.ndarray:
-        """J_bw at every cell centre, (*grid.shape, n), rad/rad."""
-        return cached(self.maps, 'attitude_jacobian',
-                      lambda: self.model.attitude_jacobian(self.grid.cell_centres()))
+        """J_bw at every cell centre, (*grid.shape, n), rad/rad: a view of attitude_fields."""
+        return np.moveaxis(self.attitude_fields, 0, -1)
 
 
 def scenario_maps(scenario) -> CSpaceMaps:
