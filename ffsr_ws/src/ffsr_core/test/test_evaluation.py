@@ -1,6 +1,10 @@
 # SPDX-License-Identifier: Apache-2.0
 # Copyright 2026 The ffsr authors
-"""Path evaluation: Eva, lengths, clearance, disturbance against the integrator, score."""
+"""
+Path evaluation: Eva, lengths, clearance, disturbance against the integrator, score.
+
+And a plan's metrics are those of what it returns.
+"""
 
 from dataclasses import fields
 from pathlib import Path
@@ -9,7 +13,8 @@ import re
 from ffsr_core.cspace.collision import robot_collides
 from ffsr_core.cspace.polygons import validate_polygons
 from ffsr_core.dynamics.base_motion import integrate_base_motion
-from ffsr_core.evaluation.metrics import evaluate_path, PathMetrics, ScoreWeights
+from ffsr_core.evaluation.metrics import evaluate_path, path_metrics, PathMetrics, ScoreWeights
+from ffsr_core.planning.interface import plan
 from ffsr_core.problem.paths import arc_length, cell_values, densify
 from ffsr_core.problem.space import planning_problem
 from ffsr_core.scenario import load_scenario
@@ -141,3 +146,17 @@ def test_collision_under_the_real_base_motion_is_seen_where_the_map_cannot(scena
     moved = scenario.with_obstacles(list(scenario.obstacles) + [{'id': 'probe',
                                                                  'polygon': clear_on_map[0]}])
     assert evaluate_path(moved, path).collides_in_motion
+
+
+@pytest.mark.parametrize('trajectory', [False, True], ids=['path', 'trajectory'])
+def test_a_plan_reports_the_complete_metrics_of_what_it_returns(scenario, trajectory):
+    """Pairings are compared by score alone; the chosen one's metrics are whole."""
+    result = plan(scenario, 'shortest', trajectory=trajectory)
+    assert result.succeeded, result.message
+    executed = result.trajectory.positions if trajectory else result.path
+    expected = path_metrics(planning_problem(scenario), executed,
+                            start_pose=result.start_base_pose, goal_point=result.goal_point)
+    assert np.isfinite(result.metrics.min_clearance) and result.metrics.min_clearance > 0
+    for name in ('min_clearance', 'collides_in_motion', 'comprehensive_score', 'eva'):
+        assert getattr(result.metrics, name) == pytest.approx(getattr(expected, name),
+                                                              rel=1e-12), name

@@ -5,21 +5,25 @@ OMPL's planners behind ffsr's interface: judged by what the robot does, like eve
 
 Each plan is executed here under momentum conservation (integrate_base_motion) and checked
 densely against the polygons and at the goal point; the motion validator is exact where
-OMPL's discrete one is not; the periodic joint's SO2 round trip is exact.
+OMPL's discrete one is not; the periodic joint's SO2 round trip is exact; a plan's pairings
+share its solve time.
 """
+
+from dataclasses import replace
 
 from ffsr_core.cspace.collision import robot_collides
 from ffsr_core.dynamics.base_motion import integrate_base_motion
 from ffsr_core.planning.graph_search import PathCost
-from ffsr_core.planning.interface import DEFAULT_GOAL_TOLERANCE, plan, SAMPLING_PLANNERS
+from ffsr_core.planning.interface import (DEFAULT_GOAL_TOLERANCE, plan, REGISTRY,
+                                          SAMPLING_PLANNERS)
 from ffsr_core.planning.ompl_planners import (_HybridObjective, _Space, _StraightMotion,
-                                              OptimizingOptions)
+                                              DRAFT_FRACTION, OMPL_RRTCONNECT, OptimizingOptions)
 from ffsr_core.planning.status import PlanStatus
 from ffsr_core.problem import densify
 from ffsr_core.problem.space import planning_problem
 from ffsr_core.scenario import load_scenario
 import numpy as np
-from ompl import base as ob
+from ompl import base as ob, geometric as og
 import pytest
 
 
@@ -118,3 +122,23 @@ def test_rrtstar_comes_near_the_exact_hybrid_optimum(scenario):
         is PlanStatus.INVALID_REQUEST
     assert plan(scenario, 'ompl_rrtconnect', coupling_weight=1.0).status \
         is PlanStatus.INVALID_REQUEST
+
+
+def test_a_plans_pairings_share_its_solve_time(scenario, monkeypatch):
+    """Each pairing's solves get time / pairings: a request naming no branch costs one budget."""
+    budgets = []
+
+    class Recorded(og.RRTConnect):
+        def solve(self, seconds):
+            budgets.append(seconds)
+            return super().solve(seconds)
+    planner = replace(OMPL_RRTCONNECT, make=Recorded)
+    monkeypatch.setitem(REGISTRY, OMPL_RRTCONNECT.name, planner)
+    for branches, pairings in (({'start_branch': 1, 'goal_branch': 1}, 1), ({}, 4)):
+        budgets.clear()
+        result = plan(scenario, OMPL_RRTCONNECT.name, time=0.4, **branches)
+        assert result.succeeded, result.message
+        # A draft's first solve: DRAFT_FRACTION of its share; every solve within its share.
+        share = 0.4 / pairings
+        assert budgets and all(b <= share + 1e-12 for b in budgets), budgets
+        assert any(b == pytest.approx(DRAFT_FRACTION * share) for b in budgets), budgets

@@ -115,12 +115,14 @@ def min_clearance_in_motion(problem: PlanningProblem, dense, attitudes) -> float
 
 
 def path_metrics(problem: PlanningProblem, path, weights: ScoreWeights = ScoreWeights(), *,
-                 start_pose=None, goal_point=None) -> PathMetrics:
+                 start_pose=None, goal_point=None, complete: bool = True) -> PathMetrics:
     """
     Return PathMetrics of ``path`` (N, n) rad executed from base pose ``start_pose`` (3,).
 
     The start pose defaults to the maps' convention at path[0]; on a planning problem, with the end
-    effector meant to reach ``goal_point`` (2,) m (module doc).
+    effector meant to reach ``goal_point`` (2,) m (module doc). complete=False leaves out the two
+    slowest figures, for candidates compared by their score only: min_clearance nan,
+    collides_in_motion False.
     """
     path = np.atleast_2d(np.asarray(path, dtype=float))
     model = problem.model
@@ -139,10 +141,11 @@ def path_metrics(problem: PlanningProblem, path, weights: ScoreWeights = ScoreWe
         eva=eva,
         joint_length=float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=-1))),
         cartesian_length=cartesian,
-        min_clearance=min_clearance_in_motion(problem, dense, executed[:, 2]),
+        min_clearance=(min_clearance_in_motion(problem, dense, executed[:, 2]) if complete
+                       else float('nan')),
         **asdict(disturbance),
         comprehensive_score=comprehensive_score(eva, cartesian, chord, weights),
-        collides_in_motion=collides_in_motion(problem, dense, theta0, executed),
+        collides_in_motion=complete and collides_in_motion(problem, dense, theta0, executed),
         goal_error=goal_error,
         final_base_pose=tuple(float(v) for v in executed[-1]),
     )

@@ -170,7 +170,9 @@ class PlanRequest:
     polishing; other_goals: joint angles (n,) rad of the goals the same plan asks for next
     from this start (the goal's other IK branches), which a planner may answer from the same
     work (a graph search settles them all); termination: the plan's deadline and cancel
-    request, which a planner checks between its stages (planning.termination).
+    request, which a planner checks between its stages (planning.termination); share: this
+    request's part of the plan's planning time (1 / the start and goal branch pairings the plan
+    tries), which a planner with a time budget (OMPL's) spends of it.
     """
 
     start: np.ndarray
@@ -182,6 +184,7 @@ class PlanRequest:
     draft: bool = False
     other_goals: tuple = ()
     termination: Termination = UNLIMITED
+    share: float = 1.0
 
 
 class Planner(Protocol):
@@ -397,6 +400,8 @@ class _Planning:
                               else self.theta0 if attitude is None else float(attitude))
         # Every goal branch's joints (plan() sets them): each request names the others.
         self.goals: dict[int, np.ndarray] = {}
+        # Each pairing's part of the plan's planning time (plan(): 1 / the pairings tried).
+        self.share = 1.0
 
     def start_pose(self, q_start) -> np.ndarray:
         """
@@ -448,7 +453,7 @@ class _Planning:
         return PlanRequest(pairing.q_start, pairing.q_goal, self.planner_opts, self.theta0,
                            self.options.check_motion, self.goal_attitude, draft,
                            tuple(q for b, q in self.goals.items() if b != pairing.goal_branch),
-                           self.termination)
+                           self.termination, self.share)
 
     def solve(self, pairing: _Pairing, draft: bool = False) -> np.ndarray:
         raw = self.chosen.solve(self.problem, self.request(pairing, draft))
@@ -531,7 +536,8 @@ class _Planning:
             raise PlanningError(PlanStatus.NO_VALID_PATH, f"{name}'s path touches an obstacle "
                                 'under the dense check of the real base motion')
         pairing.path = path
-        pairing.metrics = self.metrics(path, pairing)
+        # Enough to choose between pairings: plan() completes the chosen one's.
+        pairing.metrics = self.metrics(path, pairing, complete=False)
         return pairing
 
     def _finished(self, paths, pairing: _Pairing) -> tuple[np.ndarray | None, list[str]]:
@@ -632,11 +638,12 @@ class _Planning:
         pose = final_base_pose(self.problem, self.stack, positions, self.theta0)
         return end_effector(self.problem, positions[-1], pose)
 
-    def metrics(self, positions, pairing: _Pairing) -> PathMetrics:
+    def metrics(self, positions, pairing: _Pairing, complete: bool = True) -> PathMetrics:
+        """Return the PathMetrics of executed ``positions`` (complete=False: to compare scores)."""
         start_pose = self.start_pose(pairing.q_start)
         return path_metrics(self.problem, positions, self.options.score_weights,
-                            start_pose=start_pose,
-                            goal_point=self.goal_point(positions))
+                            start_pose=start_pose, goal_point=self.goal_point(positions),
+                            complete=complete)
 
     def timed(self, pairing: _Pairing) -> tuple[Trajectory | None, _Pairing]:
         """
@@ -714,7 +721,7 @@ def plan(scenario, planner: str, start=None, goal=None, maps: CSpaceMaps | None 
             work.check_start_state(q_start)
         goals = endpoint_branches(problem, goal_target, 'goal', plan_opts.goal_branch,
                                   work.goal_attitude)
-        work.goals = goals
+        work.goals, work.share = goals, 1.0 / (len(starts) * len(goals))
         best, failures = None, []
         for (sb, q_start), (gb, q_goal) in product(starts.items(), goals.items()):
             pairing = _Pairing(sb, gb, q_start, q_goal)
@@ -733,7 +740,9 @@ def plan(scenario, planner: str, start=None, goal=None, maps: CSpaceMaps | None 
             return PlanResult(error.status, np.zeros((0, n)), time.perf_counter() - tic, detail,
                               planner, sb, gb)
         trajectory, message = None, 'ok'
-        if plan_opts.trajectory:
+        if not plan_opts.trajectory:
+            best = replace(best, metrics=work.metrics(best.path, best))
+        else:
             trajectory, best = work.timed(best)
             if trajectory is None:
                 return PlanResult(PlanStatus.NO_VALID_PATH, np.zeros((0, n)),

@@ -17,8 +17,9 @@ OMPL's parts stay apart, as OMPL means them to:
   MOTION_SAMPLES midpoints (_HybridObjective: pure Python per motion, which OMPL calls
   some 10^5 times a second); coupling_weight 0 is OMPL's path length. The path simplifier
   gets the same objective, so it keeps what RRT* optimised;
-- termination: the options' solve time, cut to what the request's Termination leaves, or
-  its cancel request, whichever comes first (OMPL's planner termination condition). A draft
+- termination: the options' solve time (the request's share of it: a plan's pairings share
+  it), cut to what the request's Termination leaves, or its cancel request, whichever comes
+  first (OMPL's planner termination condition). A draft
   (the goal correction's first plans, PlanRequest.draft: only the final attitude matters)
   gets DRAFT_FRACTION of the time, and the rest only if it has found no path by then.
 
@@ -58,9 +59,11 @@ class SamplingOptions:
     """
     Options of the OMPL planners.
 
-    time: solve time, s (RRTConnect returns at its first solution, RRT* improves its path
-    until then); simplify: OMPL's path simplification (shortcuts checked by the same exact
-    motion validator).
+    time: solve time of a plan, s, shared evenly by the start and goal branch pairings it
+    tries (PlanRequest.share: a request naming both branches gives its one pairing all of it;
+    one naming none of a 3-link arm's, 3 x 4 pairings, each a twelfth); RRTConnect returns at
+    its first solution, RRT* improves its path until its share is spent. simplify: OMPL's path
+    simplification (shortcuts checked by the same exact motion validator).
     """
 
     time: float = 0.05
@@ -136,13 +139,14 @@ class _HybridObjective(ob.OptimizationObjective):
     OptimizingOptions' J of a straight motion (periodic joints the short way), in plain Python.
 
     length * (length_weight + coupling_weight * mean of the hybrid value at MOTION_SAMPLES
-    midpoints): OMPL calls it for every motion it weighs, so it reads a Python list, not numpy.
+    midpoints): OMPL calls it for every motion it weighs, so it reads the layer through a
+    memoryview (Python floats, no numpy call per value, no copy per solve).
     """
 
     def __init__(self, info, space: _Space, hybrid: np.ndarray, options: OptimizingOptions):
         super().__init__(info)
         grid = space.grid
-        self.values = hybrid.reshape(-1).tolist()
+        self.values = memoryview(np.ascontiguousarray(hybrid, dtype=float).reshape(-1))
         # Per joint: periodic, lower bound (rad), resolution (rad), cells, flat stride.
         strides = np.cumprod((grid.shape[1:] + (1,))[::-1])[::-1]
         self.axes = [(bool(grid.periodic[k]), float(grid.lower[k]), float(grid.resolution[k]),
@@ -240,7 +244,7 @@ class SamplingPlanner:
         planner = self.make(info)
         planner.setProblemDefinition(definition)
         planner.setup()
-        budget = request.options.time
+        budget = request.options.time * request.share
         remaining = request.termination.remaining()
         seconds = budget if remaining is None else max(1e-3, min(budget, remaining))
         cancelled = request.termination.cancelled

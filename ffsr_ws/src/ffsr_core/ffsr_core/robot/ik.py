@@ -35,8 +35,9 @@ from __future__ import annotations
 
 from itertools import product
 
-from ffsr_core.geometry import LIMIT_TOLERANCE, perp, rotate, snap_to_ranges, unit
+from ffsr_core.geometry import LIMIT_TOLERANCE, rotate, snap_to_ranges, unit
 from ffsr_core.robot.model import BASE_MODES, FIXED, FREE_FLOATING, RobotModel
+from numba import njit
 import numpy as np
 
 # Points closer than this to the workspace boundary still count as reachable, m.
@@ -117,12 +118,48 @@ def _two_link_branches(origin, lengths, theta0, point) -> dict[int, np.ndarray]:
     return branches
 
 
-def _chain_jacobian(lengths, theta0, q) -> np.ndarray:
-    """d(chain end)/dq, (..., 2, n): column j sums perp(L_k u(phi_k)) over k >= j."""
-    phi = theta0 + np.cumsum(q, axis=-1)
-    terms = perp(lengths[:, None] * unit(phi))                      # (..., n, 2)
-    tail = np.flip(np.cumsum(np.flip(terms, axis=-2), axis=-2), axis=-2)
-    return np.swapaxes(tail, -1, -2)
+@njit(cache=True)
+def _damped_least_squares(q, origin, lengths, theta0, target, lower, upper, bounded, damping,
+                          iterations):
+    """
+    Run ``iterations`` steps dq = J^T (J J^T + damping^2 I)^-1 e from each seed q (S, n), in place.
+
+    e the chain end's error to ``target`` (2,), J = d(chain end)/dq (2, n): column j sums
+    perp(L_k u(phi_k)) over k >= j; the bounded joints clipped into [lower, upper] every step.
+    One seed at a time, compiled: a seed's steps are 2 x n algebra, which numpy calls per step
+    would take a hundred times longer to run.
+    """
+    count, n = q.shape
+    x, y = np.empty(n), np.empty(n)   # L_k u(phi_k)
+    for s in range(count):
+        for _ in range(iterations):
+            phi = theta0
+            end_x, end_y = origin[0], origin[1]
+            for k in range(n):
+                phi += q[s, k]
+                x[k], y[k] = lengths[k] * np.cos(phi), lengths[k] * np.sin(phi)
+                end_x += x[k]
+                end_y += y[k]
+            e_x, e_y = target[0] - end_x, target[1] - end_y
+            # Columns of J: tails of perp(L_k u(phi_k)) = (-y_k, x_k).
+            a = b = d = 0.0
+            tail_x = tail_y = 0.0
+            for k in range(n - 1, -1, -1):
+                tail_x -= y[k]
+                tail_y += x[k]
+                x[k], y[k] = tail_x, tail_y   # now column k of J
+                a += tail_x * tail_x
+                b += tail_x * tail_y
+                d += tail_y * tail_y
+            a += damping * damping
+            d += damping * damping
+            det = a * d - b * b
+            w_x, w_y = (d * e_x - b * e_y) / det, (a * e_y - b * e_x) / det
+            for k in range(n):
+                q[s, k] += x[k] * w_x + y[k] * w_y
+                if bounded[k]:
+                    q[s, k] = min(max(q[s, k], lower[k]), upper[k])
+    return q
 
 
 def _elbow_patterns(n_joints: int) -> list[tuple[float, ...]]:
@@ -146,23 +183,17 @@ def _ik_seeds(model: RobotModel) -> np.ndarray:
 def _numerical_branches(model, origin, lengths, theta0, point,
                         damping: float = 1e-2, iterations: int = 200) -> dict[int, np.ndarray]:
     """
-    Damped least squares from every seed at once.
+    Damped least squares from every seed (_damped_least_squares).
 
     Per elbow pattern the first converged solution in seed order, numbered by the pattern's index +
     1.
     """
-    q = _ik_seeds(model)
-    lo, hi = model.joint_limits[:, 0], model.joint_limits[:, 1]
-    bounded = ~model.periodic
     target = np.asarray(point, dtype=float)
-    eye = np.eye(2)
-    for _ in range(iterations):
-        error = target - chain_end(origin, lengths, theta0, q)            # (S, 2)
-        jac = _chain_jacobian(lengths, theta0, q)                         # (S, 2, n)
-        gram = jac @ np.swapaxes(jac, -1, -2) + damping**2 * eye
-        step = np.einsum('sdn,sd->sn', jac, np.linalg.solve(gram, error[..., None])[..., 0])
-        q = q + step
-        q[:, bounded] = np.clip(q[:, bounded], lo[bounded], hi[bounded])
+    q = _damped_least_squares(_ik_seeds(model), np.asarray(origin, dtype=float),
+                              np.asarray(lengths, dtype=float), float(theta0), target,
+                              model.joint_limits[:, 0].copy(), model.joint_limits[:, 1].copy(),
+                              ~np.asarray(model.periodic, dtype=bool), float(damping),
+                              int(iterations))
     error = np.linalg.norm(target - chain_end(origin, lengths, theta0, q), axis=-1)
     patterns = _elbow_patterns(model.n_joints)
     branches: dict[int, np.ndarray] = {}
