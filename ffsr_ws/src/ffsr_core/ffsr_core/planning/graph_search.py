@@ -259,7 +259,7 @@ def search_space(problem: PlanningProblem) -> SearchSpace:
 
 
 # Dense state arrays for the kernel, reused: a fresh set per search would cost its page faults
-# (a third of a search's time at 0.005 rad, with large arrays returned to the system:
+# (about half a search's time at 0.005 rad, with large arrays returned to the system:
 # ffsr_core.allocator), while a used set is reset where its search reached, a small part of
 # the grid. At most this many bytes of sets are kept (two at 0.005 rad and for three_link,
 # none of an exhaustive search's), the most recent first.
