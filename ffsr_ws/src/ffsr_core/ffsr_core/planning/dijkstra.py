@@ -282,6 +282,25 @@ def resume(shape, periodic, resolution, offsets, dqs, foot_ptr, foot, free, firs
     return kept[:count].copy(), left_layers
 
 
+def kernel_inputs(grid, space, cost, free: np.ndarray, first_layer: int, open_cells: np.ndarray,
+                  attitude: tuple = (1.0, 0.0, False, 0.0), values=None) -> tuple:
+    """
+    Return the arguments of ``search`` and ``resume`` before ``landmarks``, in their order.
+
+    grid: the JointGrid; space: graph_search.SearchSpace (edges, footprints, J_bw, hybrid layer);
+    cost: graph_search.PathCost; free (L, C) the layers first_layer.. searched and open_cells (C,)
+    (search's doc); attitude: the layers' (width, reference, turns, rate_bound) rad (the default:
+    one layer, the attitude not tracked); values: the cell values (C,) hybrid edges are priced
+    with (None: the space's hybrid layer).
+    """
+    width, reference, turns, rate_bound = attitude
+    return (np.asarray(grid.shape, dtype=np.int64), np.asarray(grid.periodic),
+            np.asarray(grid.resolution, dtype=float), space.offsets, space.dqs, space.foot_ptr,
+            space.foot, free, first_layer, open_cells, width, reference, turns, rate_bound,
+            cost.length_weight, cost.coupling_weight, TERMS[cost.term],
+            space.hybrid if values is None else values, space.jac)
+
+
 def state_arrays(states: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Return unreached state arrays (S,) for ``search``: cost, predecessor, attitude, settled."""
     return (np.full(states, np.inf), np.full(states, -1, dtype=np.int32), np.zeros(states),

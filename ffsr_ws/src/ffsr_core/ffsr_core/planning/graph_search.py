@@ -454,12 +454,9 @@ def search_tree(problem: PlanningProblem, stack: AttitudeStack, cost: PathCost, 
                                 f'attitude layer) would need {grid.size * (last - first + 1):.3g} '
                                 f'states (limit {MAX_EXHAUSTIVE_STATES:.3g})')
         layers, first_layer, open_cells = _window(problem, stack, first, last)
-        inputs = (np.asarray(grid.shape, dtype=np.int64), np.asarray(grid.periodic),
-                  np.asarray(grid.resolution, dtype=float), space.offsets, space.dqs,
-                  space.foot_ptr, space.foot, layers, first_layer, open_cells, stack.width,
-                  stack.reference, stack.turns, stack.rate_bound if stack.turns else 0.0,
-                  cost.length_weight, cost.coupling_weight, dijkstra.TERMS[cost.term],
-                  space.hybrid, space.jac)
+        inputs = dijkstra.kernel_inputs(
+            grid, space, cost, layers, first_layer, open_cells,
+            (stack.width, stack.reference, stack.turns, stack.rate_bound if stack.turns else 0.0))
         bins = len(layers) if exhaustive else 1
         with _state_arrays(grid.size * bins) as arrays:
             tree = SearchTree(inputs, bins, arrays, *dijkstra.search(

@@ -196,10 +196,7 @@ def _distances_from(grid, space, values, cost, source: int) -> np.ndarray:
     """Return the cheapest cost (C,) from cell ``source`` to every cell, every edge usable."""
     free = np.ones((1, grid.size), dtype=bool)
     states = dijkstra.state_arrays(grid.size)
-    dijkstra.search(
-        np.asarray(grid.shape, dtype=np.int64), np.asarray(grid.periodic),
-        np.asarray(grid.resolution, dtype=float), space.offsets, space.dqs, space.foot_ptr,
-        space.foot, free, 0, free[0], 1.0, 0.0, False, 0.0, cost.length_weight,
-        cost.coupling_weight, dijkstra.TERMS[cost.term], values, space.jac,
-        np.zeros((grid.size, 0)), source, 0.0, np.empty(0, dtype=np.int64), False, *states)
+    dijkstra.search(*dijkstra.kernel_inputs(grid, space, cost, free, 0, free[0], values=values),
+                    np.zeros((grid.size, 0)), source, 0.0, np.empty(0, dtype=np.int64), False,
+                    *states)
     return states[0]

@@ -12,7 +12,7 @@ box, widened by LINE_TOLERANCE cells on each side, it meets. So a segment throug
 cell corner touches every cell around that corner (no corner cutting), one along a grid
 line touches the cells on both sides, and coordinates a rounding error away from a
 grid line (51.00000000000001) count as on it. The cells are found by an exact grid
-traversal in cell coordinates, vectorised over segments: the cells around the start,
+traversal in cell coordinates, compiled, segment by segment: the cells around the start,
 then one slice of cells each time the segment enters a new cell index along some axis.
 The verdict is a property of the segment as a set of points, so it does not depend on
 how the segment is cut: a polyline's verdict is that of its segments, whatever points
@@ -178,67 +178,80 @@ def _multilinear(flat, shape, periodic, u):
     return out
 
 
-def _index_span(u: np.ndarray, tolerance: float = LINE_TOLERANCE) -> tuple[np.ndarray, np.ndarray]:
+@njit(cache=True)
+def _span(u: float, tolerance: float):
     """
-    Lowest and highest cell index (same shape as u) whose closed cell holds coordinate u.
+    Return the lowest and highest cell index whose closed cell holds coordinate u.
 
     The closed cell widened by ``tolerance``: equal off grid lines, m - 1 and m on line m.
     """
-    return (np.ceil(u - 1.0 - tolerance).astype(np.int64),
-            np.floor(u + tolerance).astype(np.int64))
+    return np.int64(np.ceil(u - 1.0 - tolerance)), np.int64(np.floor(u + tolerance))
 
 
-def _segment_spans(a: np.ndarray, b: np.ndarray):
+@njit(cache=True)
+def _entries(a, b, low, high, count, first, step, edge):
     """
-    Return the rows of segment_cells as index spans, axis by axis.
+    Fill the spans of segment a -> b (n,) at its start and, per axis, its entries (n,).
 
-    (lows, highs, owner), lows[k], highs[k] (K,) and owner (K,); row r stands for the cells with
-    lows[k][r] <= index_k <= highs[k][r] on every axis k.
+    low, high: the start's spans; count: the new indices entered (a rising coordinate raises
+    its highest index, a falling one lowers its lowest); first, step: the first index entered
+    and the direction; edge: where that index's widened box [m - tol, m + 1 + tol] starts,
+    relative to the index.
     """
-    count, n = a.shape
-    delta = b - a
-    low_a, high_a = _index_span(a)
-    low_b, high_b = _index_span(b)
-    # Entries per segment and axis: a rising coordinate raises its highest index, a
-    # falling one lowers its lowest (the other difference is then <= 0).
-    entries = np.maximum(high_b - high_a, 0) + np.maximum(low_a - low_b, 0)
-    totals = entries.sum(axis=0)
-    rising = delta > 0
-    # Entry r (from 0) on axis k reaches index first + step * r, whose widened box
-    # [m - tol, m + 1 + tol] starts at index + edge.
-    step = np.where(rising, 1, -1)
-    first = np.where(rising, high_a + 1, low_a - 1)
-    edge = np.where(rising, -LINE_TOLERANCE, 1.0 + LINE_TOLERANCE)
-    lows = [[low_a[:, k]] for k in range(n)]
-    highs = [[high_a[:, k]] for k in range(n)]
-    owners = [np.arange(count)]
-    for k in range(n):
-        total = int(totals[k])
-        if total == 0:
-            continue
-        if count == 1:
-            seg = np.zeros(total, dtype=np.int64)
-            rank = np.arange(total)
+    for k in range(a.size):
+        low[k], high[k] = _span(a[k], LINE_TOLERANCE)
+        low_b, high_b = _span(b[k], LINE_TOLERANCE)
+        count[k] = max(high_b - high[k], 0) + max(low[k] - low_b, 0)
+        rising = b[k] - a[k] > 0
+        step[k] = 1 if rising else -1
+        first[k] = high[k] + 1 if rising else low[k] - 1
+        edge[k] = -LINE_TOLERANCE if rising else 1.0 + LINE_TOLERANCE
+
+
+@njit(cache=True)
+def _entry_row(a, b, k, index, edge, low, high):
+    """
+    Fill low, high (n,) with the row of segment a -> b's entry into index ``index`` on axis k.
+
+    The other axes are read at that moment with twice the tolerance (segment_cells).
+    """
+    t = min(max((index + edge - a[k]) / (b[k] - a[k]), 0.0), 1.0)
+    for j in range(a.size):
+        if j == k:
+            low[j] = high[j] = index
         else:
-            seg = np.repeat(np.arange(count), entries[:, k])
-            rank = np.arange(total) - np.repeat(np.cumsum(entries[:, k]) - entries[:, k],
-                                                entries[:, k])
-        index = first[seg, k] + step[seg, k] * rank
-        t = (index + edge[seg, k] - a[seg, k]) / delta[seg, k]
-        t = np.minimum(np.maximum(t, 0.0), 1.0)
-        for j in range(n):
-            if j == k:
-                lows[j].append(index)
-                highs[j].append(index)
-            else:
-                low, high = _index_span(a[seg, j] + t * delta[seg, j], 2.0 * LINE_TOLERANCE)
-                lows[j].append(low)
-                highs[j].append(high)
-        owners.append(seg)
-    if len(owners) == 1:
-        return [low[0] for low in lows], [high[0] for high in highs], owners[0]
-    return ([np.concatenate(low) for low in lows], [np.concatenate(high) for high in highs],
-            np.concatenate(owners))
+            low[j], high[j] = _span(a[j] + t * (b[j] - a[j]), 2.0 * LINE_TOLERANCE)
+
+
+@njit(cache=True)
+def _segment_rows(a, b):
+    """
+    Return the rows of segment_cells as index spans: (lows (R, n), highs (R, n), owner (R,)).
+
+    Row r stands for the cells with lows[r, k] <= index_k <= highs[r, k] on every axis k, of
+    segment owner[r]: per segment (a, b (S, n) in cell coordinates) its start, then its entries.
+    """
+    segments, n = a.shape
+    low, high = np.empty(n, np.int64), np.empty(n, np.int64)
+    count, first, step = np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64)
+    edge = np.empty(n)
+    total = 0
+    for s in range(segments):
+        _entries(a[s], b[s], low, high, count, first, step, edge)
+        total += 1 + count.sum()
+    lows, highs = np.empty((total, n), np.int64), np.empty((total, n), np.int64)
+    owner = np.empty(total, np.int64)
+    r = 0
+    for s in range(segments):
+        _entries(a[s], b[s], low, high, count, first, step, edge)
+        lows[r], highs[r], owner[r] = low, high, s
+        r += 1
+        for k in range(n):
+            for e in range(count[k]):
+                _entry_row(a[s], b[s], k, first[k] + step[k] * e, edge[k], lows[r], highs[r])
+                owner[r] = s
+                r += 1
+    return lows, highs, owner
 
 
 def segment_cells(a, b) -> tuple[np.ndarray, np.ndarray]:
@@ -259,12 +272,55 @@ def segment_cells(a, b) -> tuple[np.ndarray, np.ndarray]:
     boundary, where rounding would otherwise decide (so a cell the segment passes
     within 2 LINE_TOLERANCE of may count too; within LINE_TOLERANCE always does).
     """
-    a = np.asarray(a, dtype=float)
-    b = np.asarray(b, dtype=float)
-    lows, highs, owner = _segment_spans(a, b)
-    low, high = np.stack(lows, axis=-1), np.stack(highs, axis=-1)
+    a = np.ascontiguousarray(a, dtype=float)
+    b = np.ascontiguousarray(b, dtype=float)
+    low, high, owner = _segment_rows(a, b)
     corners = np.array(list(product((0, 1), repeat=a.shape[1])), dtype=np.int64)
     return low[:, None, :] + corners * (high - low)[:, None, :], owner
+
+
+@njit(cache=True)
+def _row_free(low, high, shape, periodic, free, layer) -> bool:
+    """Whether the cells of a row (spans low, high (n,)) are free in free[layer] (L, C)."""
+    n = shape.size
+    for corner in range(1 << n):
+        flat = 0
+        for k in range(n):
+            index = high[k] if (corner >> (n - 1 - k)) & 1 else low[k]
+            # An index just past a closed range's end (its last line) is its end cell.
+            index = index % shape[k] if periodic[k] else min(max(index, 0), shape[k] - 1)
+            flat = flat * shape[k] + index
+        if not free[layer, flat]:
+            return False
+    return True
+
+
+@njit(cache=True)
+def _segments_free(a, b, shape, periodic, free, layer):
+    """segments_free's verdicts (S,) for a, b (S, n) in cell coordinates, free (L, C)."""
+    segments, n = a.shape
+    ok = np.ones(segments, np.bool_)
+    low, high = np.empty(n, np.int64), np.empty(n, np.int64)
+    count, first, step = np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n, np.int64)
+    edge = np.empty(n)
+    row_low, row_high = np.empty(n, np.int64), np.empty(n, np.int64)
+    for s in range(segments):
+        for k in range(n):
+            if not (np.isfinite(a[s, k]) and np.isfinite(b[s, k])) or (not periodic[k] and (
+                    min(a[s, k], b[s, k]) < -LINE_TOLERANCE
+                    or max(a[s, k], b[s, k]) > shape[k] + LINE_TOLERANCE)):
+                ok[s] = False
+        if not ok[s]:
+            continue
+        _entries(a[s], b[s], low, high, count, first, step, edge)
+        ok[s] = _row_free(low, high, shape, periodic, free, layer[s])
+        for k in range(n):
+            for e in range(count[k]):
+                if not ok[s]:
+                    break
+                _entry_row(a[s], b[s], k, first[k] + step[k] * e, edge[k], row_low, row_high)
+                ok[s] = _row_free(row_low, row_high, shape, periodic, free, layer[s])
+    return ok
 
 
 def segments_free(grid: JointGrid, free: np.ndarray, starts, ends, layer=None) -> np.ndarray:
@@ -275,38 +331,24 @@ def segments_free(grid: JointGrid, free: np.ndarray, starts, ends, layer=None) -
 
     ``free``: bool layer of grid.shape, or layers (L, *grid.shape) with ``layer`` (...)
     naming each segment's (one traversal serves segments checked in different layers,
-    e.g. problem.attitude's).
+    e.g. problem.attitude's). Compiled, one segment at a time: the cells of segment_cells'
+    rows, each row's read as soon as it is found.
     """
     starts = np.asarray(starts, dtype=float)
     ends = np.asarray(ends, dtype=float)
     if starts.shape != ends.shape:
         starts, ends = np.broadcast_arrays(starts, ends)
     lead, n = starts.shape[:-1], starts.shape[-1]
-    a = grid_coordinates(grid, starts).reshape(-1, n)
-    b = grid_coordinates(grid, ends).reshape(-1, n)
-    ok = np.isfinite(a).all(axis=-1) & np.isfinite(b).all(axis=-1)
-    for k in range(n):
-        if not grid.periodic[k]:
-            ok &= (np.minimum(a[:, k], b[:, k]) >= -LINE_TOLERANCE) & \
-                (np.maximum(a[:, k], b[:, k]) <= grid.shape[k] + LINE_TOLERANCE)
-    if not ok.all():
-        a[~ok], b[~ok] = 0.0, 0.0
-    lows, highs, owner = _segment_spans(a, b)
-    # Flat indices of the 2^n corner cells of every row, broadcast axis by axis; an
-    # index just past a closed range's end (its last line) is its end cell.
-    rows = len(owner)
-    flat = np.zeros(rows, dtype=np.int64)
-    for k in range(n):
-        pair = np.stack((wrap_index(grid, k, lows[k]), wrap_index(grid, k, highs[k])), axis=-1)
-        flat = flat[..., None] * grid.shape[k] + pair.reshape((rows,) + (1,) * k + (2,))
-    flat = flat.reshape(rows, -1)
+    a = np.ascontiguousarray(grid_coordinates(grid, starts).reshape(-1, n))
+    b = np.ascontiguousarray(grid_coordinates(grid, ends).reshape(-1, n))
     if layer is None:
-        cells = free.reshape(-1)[flat]
+        layers, layer = free.reshape(1, -1), np.zeros(len(a), dtype=np.int64)
     else:
-        layer = np.broadcast_to(np.asarray(layer, dtype=np.int64), lead).reshape(-1)
-        cells = free.reshape(len(free), -1)[layer[owner][:, None], flat]
-    blocked = ~np.all(cells, axis=-1)
-    ok[owner[blocked]] = False
+        layers = free.reshape(len(free), -1)
+        layer = np.ascontiguousarray(np.broadcast_to(np.asarray(layer, dtype=np.int64), lead)
+                                     .reshape(-1))
+    ok = _segments_free(a, b, np.asarray(grid.shape, dtype=np.int64),
+                        np.asarray(grid.periodic, dtype=np.bool_), layers, layer)
     return ok.reshape(lead)
 
 
