@@ -75,24 +75,27 @@ def load_figures():
 
 def runs(figures):
     """
-    Four runs on two branches.
+    Five runs on two branches.
 
     executed (with a predicted attitude and a goal), one path drawn over another (as shortest under
-    hybrid_optimal) and one not executed.
+    hybrid_optimal), a replan executed under its plan's label, and one not executed.
     """
     robot = PlanarRobot()
     made = []
-    for i, (label, start, goal) in enumerate([
-            ('shortest A1->B1', (0.4, 0.5), (2.6, 5.9)),
-            ('hybrid_optimal A1->B1', (0.4, 0.5), (2.6, 5.9)),
-            ('liu_apf A2->B2', (2.2, 4.0), (0.9, 8.4)),
-            ('min_disturbance A2->B2', (2.2, 4.0), (0.9, 8.4))]):
-        s = np.linspace(0.0, 1.0, STEPS)[:, None]
+    # The third: a replan of the second, executed too, under the same label and with fewer
+    # samples (a scene whose obstacles moved).
+    for i, (label, start, goal, steps) in enumerate([
+            ('shortest A1->B1', (0.4, 0.5), (2.6, 5.9), STEPS),
+            ('hybrid_optimal A1->B1', (0.4, 0.5), (2.6, 5.9), STEPS),
+            ('hybrid_optimal A1->B1', (1.0, 2.0), (2.6, 5.9), STEPS // 2),
+            ('liu_apf A2->B2', (2.2, 4.0), (0.9, 8.4), STEPS),
+            ('min_disturbance A2->B2', (2.2, 4.0), (0.9, 8.4), STEPS)]):
+        s = np.linspace(0.0, 1.0, steps)[:, None]
         path = np.asarray(start) + s * (np.asarray(goal) - start)
         theta = 0.05 * np.sin(np.pi * s[:, 0]) * (i + 1)
         base = np.stack([0.02 * s[:, 0], -0.01 * s[:, 0], theta], axis=1)
         tip = robot.forward_kinematics(path[-1], base[-1]).end_effector
-        executed = i < 3
+        executed = i < 4
         made.append(figures.Run(
             label, path, *((4.0 * s[:, 0], path, base) if executed else ()),
             predicted_attitude=theta + 1e-4 * s[:, 0], goal=tip + 1e-4))
@@ -130,9 +133,9 @@ def main(out: Path) -> int:
         figures.joint_figure(made, out / 'joint_angles.png'),
         figures.base_figure(made, out / 'base_motion.png'),
         # A bag without an executed plan still gives every figure.
-        figures.workspace_figure(robot, made[3:], obstacles, out / 'workspace_none.png'),
+        figures.workspace_figure(robot, made[4:], obstacles, out / 'workspace_none.png'),
         figures.attitude_figure([], out / 'attitude_none.png'),
-        figures.goal_error_figure(robot, made[3:], out / 'goal_error_none.png'),
+        figures.goal_error_figure(robot, made[4:], out / 'goal_error_none.png'),
     ]
     for path in written:
         print(path)

@@ -110,7 +110,8 @@ class Layer:
         return np.where((point < self.lower) | (point > self.upper), wrapped, point)
 
 
-@dataclass(frozen=True)
+# Compared by identity: two plans may share a label (a replan) and their arrays do not compare.
+@dataclass(frozen=True, eq=False)
 class Run:
     """
     One plan: its label, the planned joint path and what the simulator measured.
