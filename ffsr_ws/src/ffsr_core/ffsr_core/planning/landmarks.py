@@ -60,9 +60,8 @@ class _Table:
 _TABLES: OrderedDict[tuple, _Table] = OrderedDict()
 _LOCK = threading.Lock()
 # Tables are made on one background thread (a core at most, whatever the requests, at the
-# lowest priority), one
-# landmark's search at a time: after each, the most urgent table goes on, min_disturbance's
-# before hybrid_optimal's (its searches gain most), the older first.
+# lowest priority), one landmark's search at a time: after each, the most urgent table goes
+# on, min_disturbance's before hybrid_optimal's (its searches gain most), the older first.
 _JOBS: queue.PriorityQueue = queue.PriorityQueue()
 _ORDER = itertools.count()
 _WORKER: list[threading.Thread] = []
